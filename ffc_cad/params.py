@@ -44,7 +44,8 @@ class Params:
     Attributes:
         target_edge_mm: target edge length of the dense tessellation (paper: mean edge < 1 mm).
         vertices_per_keypoint: N_v / N_f; the paper's N_f = N_v / 100.
-        min_keypoints: a feature with fewer key points than this is rejected as too small.
+        min_keypoints: a feature gets at least this many key points, however small.
+        min_vertices: a feature mesh with fewer vertices is rejected as too small for key points.
         keypoint_sampler: see :class:`KeypointSampler`.
         kmeans_max_iter: Lloyd iterations of the key point k-means.
         pfh_radius_mm: r, the PFH neighbourhood radius.
@@ -55,11 +56,19 @@ class Params:
         th_sign: which pairs vote, see :class:`ThicknessSign`.
         k_neighbors: K_N of the k-NN vote.
         seed: seed of every random choice (key point seeding, codebook k-means).
+        kmeans_tol: relative tolerance of the key point Lloyd iterations.
+        kmeans_seed_sample: k-means++ seeding runs on this many vertices per key point.
+        kmeans_lloyd_sample: Lloyd runs on this many vertices per key point ...
+        kmeans_polish_iter: ... then this many Lloyd iterations on all vertices.
+        pfh_euclidean_fallback: use the plain Euclidean ball where the mesh is cracked around a key point.
+        local_descriptor: "pfh" (the paper's) or "fpfh" (its future work: PCL-weighted FPFH on the
+            same 375 bins); stored in ``FeatureDescriptor.pfh`` either way.
     """
 
     target_edge_mm: float = 0.5
     vertices_per_keypoint: int = 100
     min_keypoints: int = 10
+    min_vertices: int = 100
     keypoint_sampler: KeypointSampler = KeypointSampler.KMEANS
     kmeans_max_iter: int = 30
     pfh_radius_mm: float = 2.5
@@ -70,6 +79,12 @@ class Params:
     th_sign: ThicknessSign = ThicknessSign.MATERIAL
     k_neighbors: int = 3
     seed: int = 0
+    kmeans_tol: float = 1e-3
+    kmeans_seed_sample: int = 2
+    kmeans_lloyd_sample: int = 16
+    kmeans_polish_iter: int = 1
+    pfh_euclidean_fallback: bool = True
+    local_descriptor: str = "pfh"
 
     @property
     def pfh_dim(self) -> int:

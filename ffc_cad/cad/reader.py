@@ -1,8 +1,18 @@
 """Read STEP and BREP parts with OCP and name their faces ``FaceN``.
 
-``N`` is the 1-based index of the face in ``TopExp::MapShapes(root, TopAbs_FACE)`` order, ``root`` being
-the file's single free shape, or, for several free shapes, their compound in reader order. For a
-single-solid STEP these are the names FreeCAD shows.
+``root`` is the file's single free shape, or, for several free shapes (STEP roots), their compound in
+reader order (``STEPControl_Reader.Shape(1..NbShapes)``). ``N`` is the 1-based index of the face in
+``TopExp::MapShapes`` order over the solids of ``root`` first (in ``MapShapes(root, SOLID)`` order),
+then over the faces that belong to no solid (free shells and faces, e.g. PMI or construction
+surfaces), in ``MapShapes(root, FACE)`` order. When ``root`` holds only solids (the usual part) this
+is plain ``MapShapes(root, FACE)`` order, i.e. the names FreeCAD shows for a single-solid STEP.
+Solids come first because OCCT's STEP writer writes solids before shells: so the numbering survives
+a write and re-read (:mod:`ffc_cad.cad.labels`) even for files mixing solids and free faces.
+The numbering depends only on the file's topology, so reading a file twice gives the same ``FaceN``.
+
+Lengths: OCCT's STEP reader scales to ``xstep.cascade.unit``; it is set to ``MM`` before every read, so
+an inch (or metre) file comes back in millimetres whatever another caller left in that static.
+BREP files carry no unit and are taken as millimetres.
 """
 
 from __future__ import annotations
@@ -10,31 +20,51 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from collections.abc import Iterable
+from typing import Any
+
 from OCP.BRep import BRep_Builder
+from OCP.BRepAdaptor import BRepAdaptor_Surface
+from OCP.BRepGProp import BRepGProp
 from OCP.BRepTools import BRepTools
+from OCP.GeomAbs import GeomAbs_SurfaceType
+from OCP.GProp import GProp_GProps
+from OCP.Interface import Interface_Static
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as _ShapeMap
 from OCP.IFSelect import IFSelect_RetDone
-from OCP.STEPControl import STEPControl_Reader
+from OCP.STEPControl import STEPControl_Controller, STEPControl_Reader
 from OCP.TopAbs import TopAbs_FACE, TopAbs_SOLID
 from OCP.TopExp import TopExp
 from OCP.TopoDS import TopoDS, TopoDS_Compound, TopoDS_Face, TopoDS_Shape
 
+from ffc_cad.cad._quiet import quiet_stdout
 from ffc_cad.errors import InputError
 
-__all__ = ["CadPart", "load_part", "map_faces"]
+__all__ = ["CadPart", "face_table", "load_part", "map_faces", "part_from_object"]
 
 STEP_SUFFIXES = (".step", ".stp")
 BREP_SUFFIXES = (".brep", ".brp")
 
 
 def map_faces(root: TopoDS_Shape) -> list[TopoDS_Face]:
-    """Faces of ``root`` in ``TopExp::MapShapes`` order: ``result[i]`` is ``Face{i+1}``."""
-    fmap = _ShapeMap()
-    TopExp.MapShapes_s(root, TopAbs_FACE, fmap)
+    """Faces of ``root`` in ``FaceN`` order (see the module docstring): solids' faces first.
+
+    Args:
+        root: any shape.
+
+    Returns:
+        the distinct faces, ``result[i]`` being ``Face{i+1}`` (each with its orientation in ``root``).
+    """
+    solids, fmap = _ShapeMap(), _ShapeMap()
+    TopExp.MapShapes_s(root, TopAbs_SOLID, solids)
+    for i in range(1, solids.Extent() + 1):
+        TopExp.MapShapes_s(solids.FindKey(i), TopAbs_FACE, fmap)  # Add skips faces already mapped
+    TopExp.MapShapes_s(root, TopAbs_FACE, fmap)  # then the faces of no solid, in their own order
     return [TopoDS.Face(fmap.FindKey(i)) for i in range(1, fmap.Extent() + 1)]
 
 
 def count_solids(root: TopoDS_Shape) -> int:
+    """Number of distinct solids under ``root``."""
     smap = _ShapeMap()
     TopExp.MapShapes_s(root, TopAbs_SOLID, smap)
     return int(smap.Extent())
@@ -58,6 +88,7 @@ class CadPart:
 
     @classmethod
     def from_shape(cls, shape: TopoDS_Shape, path: Path | None = None) -> "CadPart":
+        """Wrap an in-memory shape, numbering its faces ``FaceN`` (no check for solids)."""
         return cls(path=path, shape=shape, faces=map_faces(shape), n_solids=count_solids(shape))
 
     @property
@@ -72,6 +103,7 @@ class CadPart:
 
 
 def _compound(shapes: list[TopoDS_Shape]) -> TopoDS_Shape:
+    """The single shape itself, or the compound of several in the given order."""
     if len(shapes) == 1:
         return shapes[0]
     builder = BRep_Builder()
@@ -82,11 +114,25 @@ def _compound(shapes: list[TopoDS_Shape]) -> TopoDS_Shape:
     return comp
 
 
+def set_session_unit_mm() -> None:
+    """Make OCCT's data exchange convert lengths to millimetres (process-global static).
+
+    Raises:
+        RuntimeError: the static does not exist (OCCT changed).
+    """
+    STEPControl_Controller.Init_s()  # the static exists only once the STEP controller is initialised
+    if not Interface_Static.SetCVal_s("xstep.cascade.unit", "MM"):
+        raise RuntimeError("OCCT static xstep.cascade.unit does not exist")
+
+
 def _read_step(path: Path) -> TopoDS_Shape:
+    set_session_unit_mm()
     reader = STEPControl_Reader()
-    if reader.ReadFile(str(path)) != IFSelect_RetDone:
-        raise InputError("not a readable STEP file", path)
-    reader.TransferRoots()
+    with quiet_stdout():
+        status = reader.ReadFile(str(path))
+        if status != IFSelect_RetDone:
+            raise InputError("not a readable STEP file (syntax error, truncated or not STEP)", path)
+        reader.TransferRoots()
     shapes = [reader.Shape(i) for i in range(1, reader.NbShapes() + 1)]
     shapes = [s for s in shapes if not s.IsNull()]
     if not shapes:
@@ -96,7 +142,8 @@ def _read_step(path: Path) -> TopoDS_Shape:
 
 def _read_brep(path: Path) -> TopoDS_Shape:
     shape = TopoDS_Shape()
-    ok = BRepTools.Read_s(shape, str(path), BRep_Builder())
+    with quiet_stdout():
+        ok = BRepTools.Read_s(shape, str(path), BRep_Builder())
     if not ok or shape.IsNull():
         raise InputError("not a readable BREP file", path)
     return shape
@@ -104,6 +151,14 @@ def _read_brep(path: Path) -> TopoDS_Shape:
 
 def load_part(path: str | Path) -> CadPart:
     """Read a STEP (AP203/214/242) or BREP file; lengths in millimetres.
+
+    OCCT's transfer statistics are kept off stdout.
+
+    Args:
+        path: a ``.step``/``.stp`` or ``.brep``/``.brp`` file.
+
+    Returns:
+        the part; several STEP roots become their compound in reader order.
 
     Raises:
         InputError: missing, empty, unreadable or non-STEP/BREP file, or a file with no solid.
@@ -123,4 +178,98 @@ def load_part(path: str | Path) -> CadPart:
     part = CadPart.from_shape(shape, p)
     if part.n_solids == 0:
         raise InputError("the file holds no solid", p)
+    return part
+
+
+_SURFACE_NAMES = {
+    GeomAbs_SurfaceType.GeomAbs_Plane: "plane",
+    GeomAbs_SurfaceType.GeomAbs_Cylinder: "cylinder",
+    GeomAbs_SurfaceType.GeomAbs_Cone: "cone",
+    GeomAbs_SurfaceType.GeomAbs_Sphere: "sphere",
+    GeomAbs_SurfaceType.GeomAbs_Torus: "torus",
+    GeomAbs_SurfaceType.GeomAbs_BezierSurface: "bezier",
+    GeomAbs_SurfaceType.GeomAbs_BSplineSurface: "bspline",
+    GeomAbs_SurfaceType.GeomAbs_SurfaceOfRevolution: "revolution",
+    GeomAbs_SurfaceType.GeomAbs_SurfaceOfExtrusion: "extrusion",
+    GeomAbs_SurfaceType.GeomAbs_OffsetSurface: "offset",
+    GeomAbs_SurfaceType.GeomAbs_OtherSurface: "other",
+}
+
+
+def surface_type(face: TopoDS_Face) -> str:
+    """``plane``, ``cylinder``, ``cone``, ``sphere``, ``torus``, ``bspline``, ``bezier``, ``revolution``,
+    ``extrusion``, ``offset`` or ``other``."""
+    return _SURFACE_NAMES.get(BRepAdaptor_Surface(face).GetType(), "other")
+
+
+def face_table(part: CadPart) -> list[dict[str, Any]]:
+    """One row per face, in ``FaceN`` order.
+
+    Args:
+        part: the part.
+
+    Returns:
+        dicts with ``name`` (``"FaceN"``), ``surface`` (see :func:`surface_type`), ``area_mm2`` (float)
+        and ``centre_mm`` (``[x, y, z]``, the face's centre of area).
+    """
+    rows = []
+    for i, face in enumerate(part.faces, start=1):
+        props = GProp_GProps()
+        BRepGProp.SurfaceProperties_s(face, props)
+        c = props.CentreOfMass()
+        rows.append(
+            {
+                "name": f"Face{i}",
+                "surface": surface_type(face),
+                "area_mm2": float(props.Mass()),
+                "centre_mm": [float(c.X()), float(c.Y()), float(c.Z())],
+            }
+        )
+    return rows
+
+
+def _as_topods(obj: Any) -> TopoDS_Shape | None:
+    """The OCP shape behind ``obj`` (a TopoDS_Shape or anything with a ``.wrapped`` one), else None."""
+    if isinstance(obj, TopoDS_Shape):
+        return obj
+    wrapped = getattr(obj, "wrapped", None)
+    return wrapped if isinstance(wrapped, TopoDS_Shape) else None
+
+
+def part_from_object(obj: Any) -> CadPart:
+    """A part from an in-memory object, duck-typed (cadquery is never imported).
+
+    Accepted: an OCP ``TopoDS_Shape``; a build123d or cadquery ``Shape`` (its ``.wrapped``); a cadquery
+    ``Workplane`` (its ``.vals()``: one value is used as is, several become their compound in order);
+    a list/tuple of any of these (their compound in order).
+
+    Args:
+        obj: the object.
+
+    Returns:
+        the part, ``path`` None.
+
+    Raises:
+        InputError: an unsupported object, an empty or null shape, or a shape with no solid.
+    """
+    kind = type(obj).__name__
+    shape = _as_topods(obj)
+    if shape is None:
+        items: Iterable[Any] | None = None
+        if callable(getattr(obj, "vals", None)):
+            items = obj.vals()
+        elif isinstance(obj, (list, tuple)):
+            items = obj
+        if items is not None:
+            shapes = [_as_topods(o) for o in items]
+            if not shapes or any(s is None for s in shapes):
+                raise InputError(f"cannot use a {kind} as a part: it holds no shape or a non-shape value")
+            shape = _compound(shapes)  # type: ignore[arg-type]
+    if shape is None:
+        raise InputError(f"cannot use a {kind} as a part (expected a TopoDS_Shape, a Shape or a Workplane)")
+    if shape.IsNull():
+        raise InputError(f"the {kind} is a null shape")
+    part = CadPart.from_shape(shape)
+    if part.n_solids == 0:
+        raise InputError(f"the {kind} holds no solid")
     return part

@@ -1,0 +1,5 @@
+import sys
+
+from ffc_cad.cli import main
+
+sys.exit(main())

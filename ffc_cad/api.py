@@ -1,0 +1,288 @@
+"""Python API: classify features of a STEP/BREP file, a mesh file, or a build123d / cadquery shape.
+
+Example::
+
+    from build123d import Box, Cylinder, Pos
+    import ffc_cad
+
+    part = Box(80, 60, 10) + Pos(0, 0, 15) * Cylinder(8, 20)
+    boss = [f for f in part.faces() if f.center().Z > 5.01]
+    report = ffc_cad.classify(part, {"boss-1": boss})
+    print(report.labels())          # {'boss-1': 'boss'}
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from importlib import resources
+from pathlib import Path
+from typing import Any, Callable
+
+from ffc_cad.classes import colour_for, face_name_for
+from ffc_cad.errors import InputError, ModelError
+from ffc_cad.featuremap import Feature, FeatureMap, load_feature_map, parse_face_name
+from ffc_cad.params import Params
+from ffc_cad.report import ClassificationReport, FeatureResult
+
+__all__ = ["classify", "train", "load_model", "default_model_path", "model_params", "model_summary"]
+
+PartLike = Any  # str | Path | CadPart | TopoDS_Shape | build123d Shape | cadquery Shape/Workplane
+FeaturesLike = Any  # FeatureMap | str | Path | Mapping[str, faces] | Sequence[faces] | None
+
+
+def default_model_path() -> Path:
+    """The model trained on generated parts that ships inside the package."""
+    return Path(str(resources.files("ffc_cad") / "data" / "default_model.npz"))
+
+
+def load_model(path: str | Path | None = None):
+    """Load a model file (default: the bundled one).
+
+    Raises:
+        ModelError: missing, damaged, foreign or other-version file.
+    """
+    from ffc_cad.learning.classifier import FeatureClassifier
+
+    p = Path(path) if path is not None else default_model_path()
+    if path is None and not p.is_file():
+        raise ModelError("the bundled model is missing; rebuild it with `make model`", p)
+    return FeatureClassifier.load(p)
+
+
+def model_params(clf) -> Params:
+    """The descriptor parameters a model was trained with."""
+    raw = getattr(clf, "params", None) or {}
+    return Params.from_dict(dict(raw)) if raw else Params()
+
+
+def model_summary(clf, source: str | Path | None) -> dict[str, Any]:
+    """What the report says about the model."""
+    vecs = getattr(clf, "vectors_", None)
+    return {
+        "source": "bundled" if source is None else str(source),
+        "classes": [str(c) for c in clf.classes_],
+        "n_training_features": int(len(vecs)) if vecs is not None else None,
+        "n_words": int(getattr(clf, "n_words", 0)),
+        "k_neighbors": int(getattr(clf, "k_neighbors", 0)),
+        "params": model_params(clf).to_dict(),
+    }
+
+
+def _as_part(part: PartLike):
+    from ffc_cad.cad.reader import CadPart, load_part, part_from_object
+
+    if isinstance(part, CadPart):
+        return part
+    if isinstance(part, (str, Path)):
+        return load_part(part)
+    return part_from_object(part)
+
+
+def _face_numbers(part, faces: Any, fid: str) -> tuple[int, ...]:
+    """Face references -> FaceN numbers: ints, ``"FaceN"`` strings or shape objects of the part."""
+    if isinstance(faces, (str, int)) or hasattr(faces, "wrapped") or hasattr(faces, "IsSame"):
+        faces = [faces]
+    nums: list[int] = []
+    for ref in faces:
+        if isinstance(ref, bool):
+            raise InputError(f"feature {fid!r}: bad face reference {ref!r}")
+        if isinstance(ref, int):
+            n = ref
+        elif isinstance(ref, str):
+            try:
+                n = parse_face_name(ref)
+            except ValueError as exc:
+                raise InputError(f"feature {fid!r}: {exc}") from None
+        else:
+            shape = getattr(ref, "wrapped", ref)
+            match = [i for i, f in enumerate(part.faces, start=1) if f.IsSame(shape)]
+            if not match:
+                raise InputError(f"feature {fid!r}: a face object is not a face of the part")
+            n = match[0]
+        if not 1 <= n <= part.n_faces:
+            raise InputError(f"feature {fid!r} names Face{n}, but the part has only {part.n_faces} faces")
+        nums.append(n)
+    if not nums:
+        raise InputError(f"feature {fid!r} is empty")
+    return tuple(nums)
+
+
+def _as_features(part, features: FeaturesLike) -> list[Feature]:
+    if isinstance(features, str) and features == "auto":
+        from ffc_cad.cad.extract import extract_features
+
+        feats = extract_features(part)
+        if not feats:
+            raise InputError("no protruding features found", part.path)
+        return feats
+    if isinstance(features, FeatureMap):
+        feats = list(features.features)
+        features.validate_faces(part.n_faces)
+        return feats
+    if isinstance(features, (str, Path)):
+        fmap = load_feature_map(features)
+        fmap.validate_faces(part.n_faces)
+        return list(fmap.features)
+    if isinstance(features, Mapping):
+        items = list(features.items())
+    elif isinstance(features, Sequence):
+        items = [(f"feature-{i}", fs) for i, fs in enumerate(features, start=1)]
+    else:
+        raise InputError("features must be a feature map, a {id: faces} mapping or a list of face lists")
+    out: list[Feature] = []
+    owner: dict[int, str] = {}
+    for fid, faces in items:
+        nums = _face_numbers(part, faces, str(fid))
+        for n in nums:
+            if n in owner:
+                raise InputError(f"Face{n} is in two features: {owner[n]!r} and {fid!r}")
+            owner[n] = str(fid)
+        out.append(Feature(str(fid), nums))
+    return out
+
+
+def _results(described: list, clf) -> list[FeatureResult]:
+    results = []
+    for d in described:
+        t0 = time.perf_counter()
+        vec = clf.transform([d.descriptor])
+        t_bof = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        votes = clf.votes_vectors(vec)[0]
+        t_knn = time.perf_counter() - t0
+        classes = [str(c) for c in clf.classes_]
+        best = clf.decide(votes[None, :], vec)[0] if hasattr(clf, "decide") else classes[int(votes.argmax())]
+        best = str(best)
+        timings = dict(d.timings, bof=t_bof, knn=t_knn)
+        results.append(
+            FeatureResult(
+                id=d.feature.id,
+                faces=d.feature.face_names,
+                label=best,
+                confidence=float(votes[classes.index(best)]),
+                votes={c: float(v) for c, v in zip(classes, votes)},
+                n_vertices=d.mesh.n_vertices,
+                n_keypoints=int(len(d.descriptor.keypoints)),
+                edge_stats_mm=d.mesh.edge_stats(),
+                timings_s=timings,
+                true_label=d.feature.label,
+            )
+        )
+    return results
+
+
+def classify(
+    part: PartLike,
+    features: FeaturesLike = None,
+    *,
+    model: str | Path | Any | None = None,
+    out_step: str | Path | None = None,
+) -> ClassificationReport:
+    """Classify features of a part.
+
+    Args:
+        part: a STEP/BREP path, an STL/OBJ/PLY path (the whole mesh is one feature), a loaded ``CadPart``,
+            or a build123d / cadquery / OCP shape.
+        features: for B-rep parts: a feature map (object or JSON path), a ``{id: faces}`` mapping, a list
+            of face lists, or ``"auto"`` (automatic extraction); faces as ``FaceN`` numbers, ``"FaceN"``
+            names or face objects of ``part``.
+            Ignored for mesh files.
+        model: a model file path, a loaded ``FeatureClassifier``, or None for the bundled model.
+        out_step: when given, also write a STEP whose classified faces carry names and colours.
+
+    Returns:
+        The report; ``report.labels()`` maps feature ids to classes.
+
+    Raises:
+        InputError, ModelError, OutputError: bad part, features, model or output path.
+    """
+    from ffc_cad.pipeline import MESH_SUFFIXES, DescribedFeature, describe_mesh, describe_part_features
+
+    if model is None or isinstance(model, (str, Path)):
+        clf = load_model(model)
+        source = None if model is None else model
+    else:
+        clf, source = model, "in-memory"
+    params = model_params(clf)
+
+    if isinstance(part, (str, Path)) and Path(part).suffix.lower() in MESH_SUFFIXES:
+        if out_step is not None:
+            raise InputError("a labeled STEP can only be written for STEP/BREP input", part)
+        from ffc_cad.mesh.meshfile import load_mesh_file
+
+        t0 = time.perf_counter()
+        mesh = load_mesh_file(part, target_edge_mm=params.target_edge_mm)
+        t_mesh = time.perf_counter() - t0
+        desc, timings = describe_mesh(mesh, params, str(part))
+        described = [DescribedFeature(Feature("mesh", ()), mesh, desc, {"tessellate": t_mesh, **timings})]
+        return ClassificationReport(str(part), model_summary(clf, source), _results(described, clf))
+
+    cad = _as_part(part)
+    if features is None:
+        raise InputError("no features given: name the faces of each feature (a feature map)", cad.path)
+    feats = _as_features(cad, features)
+    described = describe_part_features(cad.path or Path("<shape>"), feats, params, part=cad)
+    report = ClassificationReport(
+        str(cad.path) if cad.path else "<shape>", model_summary(clf, source), _results(described, clf)
+    )
+    if out_step is not None:
+        write_labels(cad, report, out_step)
+        report.labeled_step = str(out_step)
+    return report
+
+
+def write_labels(cad, report: ClassificationReport, out_step: str | Path) -> None:
+    """Write ``cad`` as STEP with each classified face named ``ffc:<label>:<id>`` and coloured by class."""
+    from ffc_cad.cad.labels import write_labeled_step
+
+    face_labels: dict[int, tuple[str, tuple[float, float, float]]] = {}
+    for res in report.features:
+        for name in res.faces:
+            face_labels[parse_face_name(name)] = (face_name_for(res.label, res.id), colour_for(res.label))
+    write_labeled_step(cad, face_labels, Path(out_step))
+
+
+def train(
+    dataset_dir: str | Path,
+    *,
+    params: Params | None = None,
+    out: str | Path | None = None,
+    progress: Callable[[int, int, str], None] | None = None,
+    workers: int | None = None,
+):
+    """Train a classifier on a folder of ``PART.step`` + ``PART.features.json`` pairs.
+
+    Args:
+        dataset_dir: the folder.
+        params: method parameters (default: the documented defaults).
+        out: when given, save the model there (atomically).
+        progress: called as ``progress(done, total, part)``.
+        workers: worker processes for description.
+
+    Returns:
+        The fitted ``FeatureClassifier``.
+    """
+    from ffc_cad.learning.classifier import FeatureClassifier
+    from ffc_cad.pipeline import describe_dataset
+
+    params = params or Params()
+    data = describe_dataset(dataset_dir, params, progress=progress, workers=workers)
+    if len(set(data.labels)) < 2:
+        raise InputError("training needs at least two classes", dataset_dir)
+    clf = FeatureClassifier(
+        n_words=params.n_words,
+        k_neighbors=params.k_neighbors,
+        random_state=params.seed,
+        params=params.to_dict(),
+    )
+    counts = {c: data.labels.count(c) for c in sorted(set(data.labels))}
+    clf.fit(
+        data.descriptors,
+        data.labels,
+        feature_ids=data.ids,
+        metadata={"dataset": Path(dataset_dir).name, "class_counts": counts},
+    )
+    if out is not None:
+        clf.save(out)
+    return clf

@@ -1,0 +1,295 @@
+"""The ``ffc`` command line: STEP in, labels out.
+
+Exit codes (see :class:`ffc_cad.errors.ExitCode`): 0 success, 2 bad input (one line ``error: ...`` on
+stderr, no traceback, no output file left), 1 an internal error (a bug; ``FFC_DEBUG=1`` shows the
+traceback), 130 interrupted. Results go to stdout, messages to stderr, so ``ffc classify ... --report -``
+can feed a pipe.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import traceback
+from pathlib import Path
+from typing import Callable, Sequence
+
+from ffc_cad import __version__
+from ffc_cad.errors import ExitCode, FFCError, InputError
+from ffc_cad.fileio import check_writable
+from ffc_cad.params import Params, ThicknessSign
+
+__all__ = ["main", "build_parser"]
+
+
+def _progress_printer(label: str) -> Callable[[int, int, str], None] | None:
+    """A one-line progress display on stderr, only when stderr is a terminal."""
+    if not sys.stderr.isatty():
+        return None
+
+    def show(done: int, total: int, name: str) -> None:
+        width = 30
+        filled = int(width * done / max(total, 1))
+        sys.stderr.write(f"\r{label} [{'#' * filled}{'.' * (width - filled)}] {done}/{total} {name[:30]:<30}")
+        if done >= total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+    return show
+
+
+def _out_path(value: str | None) -> Path | None:
+    if value is None or value == "-":
+        return None
+    p = Path(value)
+    check_writable(p)
+    return p
+
+
+def cmd_classify(args: argparse.Namespace) -> int:
+    from ffc_cad import api
+    from ffc_cad.pipeline import MESH_SUFFIXES
+
+    part = Path(args.part)
+    report_path = _out_path(args.report)
+    step_path = _out_path(args.out)
+    for p in (report_path, step_path):
+        if p is not None and p.resolve() == part.resolve():
+            raise InputError("an output path is the input file (the input is never overwritten)", p)
+    is_mesh = part.suffix.lower() in MESH_SUFFIXES
+    if not is_mesh and args.features is None:
+        raise InputError("--features MAP.json is required for STEP/BREP input", part)
+    if not part.is_file():
+        raise InputError("file not found", part)
+    if is_mesh:
+        features = None
+    elif args.features == "auto":
+        features = "auto"
+    else:
+        features = Path(args.features)
+    report = api.classify(part, features, model=args.model, out_step=step_path)
+    if args.report == "-":
+        sys.stdout.write(report.to_json())
+        if not args.quiet:
+            print(report.table(), file=sys.stderr)
+    else:
+        if report_path is not None:
+            report.write(report_path)
+        if not args.quiet:
+            print(report.table())
+            for p, what in ((report_path, "report"), (step_path, "labeled STEP")):
+                if p is not None:
+                    print(f"{what}: {p}")
+    return ExitCode.OK
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from ffc_cad import api
+
+    out = _out_path(args.out)
+    base = Params()
+    params = Params.from_dict(
+        {
+            **base.to_dict(),
+            "seed": args.seed,
+            "n_words": args.n_words,
+            "k_neighbors": args.k,
+            "th_sign": args.th_sign,
+            "th_max_mm": args.th_max_mm,
+            "target_edge_mm": args.edge_mm,
+        }
+    )
+    clf = api.train(args.dataset, params=params, out=out, progress=_progress_printer("describing"), workers=args.workers)
+    counts = {str(c): int((clf.labels_ == i).sum()) for i, c in enumerate(clf.classes_)}
+    summary = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
+    print(f"trained on {sum(counts.values())} features ({summary}); model: {out}")
+    return ExitCode.OK
+
+
+def cmd_synth(args: argparse.Namespace) -> int:
+    from ffc_cad.synth import generate_dataset
+
+    out_dir = Path(args.out_dir)
+    summary = generate_dataset(
+        out_dir,
+        count=args.count if args.count is not None or args.preset else 10,
+        seed=args.seed,
+        families=args.families,
+        preset=args.preset,
+        gallery=args.gallery,
+    )
+    feats = ", ".join(f"{k} {v}" for k, v in sorted(summary.features.items()))
+    print(
+        f"wrote {summary.parts} parts ({feats}) to {summary.out_dir} in {summary.seconds_total:.1f} s "
+        f"({summary.seconds_per_part:.2f} s per part, {summary.seconds_per_feature:.2f} s per feature)"
+    )
+    if summary.gallery:
+        print(f"gallery: {summary.gallery}")
+    return ExitCode.OK
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from ffc_cad.evaluation import run_evaluation
+
+    report_dir = Path(args.report_dir)
+    if report_dir.exists() and not report_dir.is_dir():
+        raise InputError("--report-dir is not a folder", report_dir)
+    result = run_evaluation(
+        Path(args.dataset),
+        folds=args.folds,
+        seed=args.seed,
+        report_dir=report_dir,
+        sweep=args.sweep,
+        progress=sys.stderr.isatty(),
+    )
+    summary = result.get("summary") if isinstance(result, dict) else None
+    if summary:
+        print(summary if isinstance(summary, str) else json.dumps(summary, indent=2))
+    print(f"report: {report_dir / 'report.md'}")
+    return ExitCode.OK
+
+
+def cmd_extract(args: argparse.Namespace) -> int:
+    from ffc_cad.cad.extract import extract_features
+    from ffc_cad.cad.reader import load_part
+    from ffc_cad.featuremap import FeatureMap, save_feature_map
+
+    part_path = Path(args.part)
+    out = _out_path(args.out)
+    feats = extract_features(load_part(part_path))
+    if not feats:
+        raise InputError("no protruding features found", part_path)
+    rel = os.path.relpath(part_path.resolve(), (out or Path.cwd()).resolve().parent) if out else str(part_path)
+    fmap = FeatureMap(part=rel, features=feats)
+    if out is None:
+        sys.stdout.write(json.dumps(fmap.to_dict(), indent=2) + "\n")
+    else:
+        save_feature_map(fmap, out)
+        print(f"{len(feats)} features -> {out}")
+    return ExitCode.OK
+
+
+def cmd_faces(args: argparse.Namespace) -> int:
+    from ffc_cad.cad.reader import face_table, load_part
+
+    table = face_table(load_part(args.part))
+    if args.json:
+        sys.stdout.write(json.dumps(table, indent=1) + "\n")
+    else:
+        for row in table:
+            c = row["centre_mm"]
+            print(
+                f"{row['name']:<8} {row['surface']:<10} {row['area_mm2']:>12.3f} mm2  "
+                f"centre ({c[0]:.3f}, {c[1]:.3f}, {c[2]:.3f})"
+            )
+    return ExitCode.OK
+
+
+def cmd_model(args: argparse.Namespace) -> int:
+    from ffc_cad import api
+
+    clf = api.load_model(args.model)
+    info = api.model_summary(clf, args.model)
+    info["file"] = str(args.model or api.default_model_path())
+    sys.stdout.write(json.dumps(info, indent=2) + "\n")
+    return ExitCode.OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="ffc",
+        description="Free-form feature classification (boss / rib / other) on CAD models for FE meshing.",
+        epilog="Exit codes: 0 ok, 2 bad input (one-line error on stderr), 1 internal error, 130 interrupted.",
+    )
+    parser.add_argument("--version", action="version", version=f"ffc {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    p = sub.add_parser("classify", help="classify the features of a part", description=(
+        "Classify each feature (a group of faces) of a STEP/BREP part, or a whole STL/OBJ/PLY mesh as one "
+        "feature. Prints a table; writes a JSON report and, with --out, a STEP whose classified faces carry "
+        "names ffc:<label>:<id> and class colours. The input file is never modified."))
+    p.add_argument("part", help="the part: .step/.stp/.brep, or a mesh .stl/.obj/.ply (one feature)")
+    p.add_argument("--features", metavar="MAP.json",
+                   help="feature map (ffc-features/1), or 'auto' to extract the features; required for STEP/BREP")
+    p.add_argument("--report", metavar="OUT.json", help="write the JSON report here ('-' for stdout)")
+    p.add_argument("--out", metavar="LABELED.step", help="write the labeled STEP here")
+    p.add_argument("--model", metavar="MODEL", help="model file (default: the bundled model)")
+    p.add_argument("-q", "--quiet", action="store_true", help="print no table")
+    p.set_defaults(func=cmd_classify)
+
+    p = sub.add_parser("train", help="train a model on a labelled dataset folder", description=(
+        "Train a classifier on DATASET_DIR, which holds PART.step + PART.features.json pairs with labels. "
+        "Any lower-case labels are classes: new classes need only labelled samples."))
+    p.add_argument("dataset", metavar="DATASET_DIR")
+    p.add_argument("--out", metavar="MODEL", required=True, help="model file to write (.npz)")
+    d = Params()
+    p.add_argument("--seed", type=int, default=d.seed, help="seed of key points and codebook (default %(default)s)")
+    p.add_argument("--n-words", type=int, default=d.n_words, help="visual words N_w (default %(default)s)")
+    p.add_argument("-k", type=int, default=d.k_neighbors, help="neighbours K_N (default %(default)s)")
+    p.add_argument("--th-sign", choices=[s.value for s in ThicknessSign], default=d.th_sign.value,
+                   help="thickness histogram pairs (default %(default)s)")
+    p.add_argument("--th-max-mm", type=float, default=d.th_max_mm, help="thickness range (default %(default)s mm)")
+    p.add_argument("--edge-mm", type=float, default=d.target_edge_mm, help="mesh edge length (default %(default)s mm)")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (default: CPU count)")
+    p.set_defaults(func=cmd_train)
+
+    p = sub.add_parser("synth", help="generate labelled synthetic parts with build123d", description=(
+        "Write PART.step + PART.features.json pairs of generated parts carrying bosses, ribs and other features."))
+    p.add_argument("out_dir", metavar="OUT_DIR")
+    p.add_argument("--count", type=int, default=None,
+                   help="number of parts (default 10; with --preset: the preset's own)")
+    p.add_argument("--seed", type=int, default=0, help="seed (default %(default)s)")
+    p.add_argument("--families", nargs="+", metavar="FAMILY", help="restrict to these feature families")
+    p.add_argument("--preset", choices=["paper-like", "large"], help="a benchmark dataset: paper-like = 75 boss / 87 rib / 23 other, large = 200 each")
+    p.add_argument("--gallery", action="store_true", help="also write gallery.png")
+    p.set_defaults(func=cmd_synth)
+
+    p = sub.add_parser("evaluate", help="cross-validate on a labelled dataset (the paper's Tables 2-3, Fig. 10)")
+    p.add_argument("dataset", metavar="DATASET_DIR")
+    p.add_argument("--folds", type=int, default=10, help="folds (default %(default)s)")
+    p.add_argument("--seed", type=int, default=0, help="seed (default %(default)s)")
+    p.add_argument("--report-dir", default="evaluation-report", help="output folder (default %(default)s)")
+    p.add_argument("--sweep", action="store_true", help="add the N_w x key point density sweep")
+    p.set_defaults(func=cmd_evaluate)
+
+    p = sub.add_parser("extract", help="propose the features (face groups) of a part as a feature map",
+                       description="Find protrusions (bosses, ribs, pads, ...) automatically and write them as a "
+                       "feature map without labels, to review or to pass to 'ffc classify --features'.")
+    p.add_argument("part")
+    p.add_argument("--out", metavar="MAP.json", help="write the map here (default: stdout)")
+    p.set_defaults(func=cmd_extract)
+
+    p = sub.add_parser("faces", help="list a part's faces (FaceN, surface type, area, centre)")
+    p.add_argument("part")
+    p.add_argument("--json", action="store_true", help="JSON output")
+    p.set_defaults(func=cmd_faces)
+
+    p = sub.add_parser("model", help="show what a model file holds (default: the bundled model)")
+    p.add_argument("model", nargs="?", default=None)
+    p.set_defaults(func=cmd_model)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except FFCError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return int(exc.exit_code)
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return int(ExitCode.INTERRUPTED)
+    except Exception as exc:  # noqa: BLE001 - the last line of defence: one line, not a traceback
+        if os.environ.get("FFC_DEBUG"):
+            traceback.print_exc()
+        msg = " ".join(str(exc).split()) or exc.__class__.__name__
+        print(f"error: internal error ({exc.__class__.__name__}): {msg}", file=sys.stderr)
+        return int(ExitCode.INTERNAL)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

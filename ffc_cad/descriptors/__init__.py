@@ -1,0 +1,81 @@
+"""Shape descriptors of one feature mesh: key points, PFH (local) and thickness histogram (global).
+
+NumPy, SciPy and scikit-learn only: they take arrays, so they run on any triangle mesh.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ffc_cad.descriptors.fpfh import fpfh_descriptors
+from ffc_cad.descriptors.keypoints import n_keypoints_for, sample_keypoints
+from ffc_cad.descriptors.pfh import pfh_descriptors
+from ffc_cad.descriptors.thickness import thickness_histogram
+from ffc_cad.mesh.surface import SurfaceMesh
+from ffc_cad.params import Params
+
+__all__ = ["FeatureDescriptor", "describe", "n_keypoints_for", "sample_keypoints", "pfh_descriptors",
+           "fpfh_descriptors", "thickness_histogram"]
+
+
+@dataclass
+class FeatureDescriptor:
+    """The descriptors of one feature.
+
+    Attributes:
+        keypoints: (k,) int64 vertex indices of the key points.
+        keypoint_xyz: (k, 3) float64 their positions.
+        pfh: (k, N_pfh) float64 PFH rows (each sums to 1); FPFH rows when
+            ``params.local_descriptor == "fpfh"``.
+        th: (N_th,) float64 thickness histogram (sums to 1, or zeros).
+        timings: seconds per stage: "keypoints", "pfh", "th".
+    """
+
+    keypoints: np.ndarray
+    keypoint_xyz: np.ndarray
+    pfh: np.ndarray
+    th: np.ndarray
+    timings: dict[str, float] = field(default_factory=dict)
+
+
+def describe(mesh: SurfaceMesh, params: Params) -> FeatureDescriptor:
+    """Key points, PFHs and thickness histogram of a feature mesh.
+
+    Args:
+        mesh: the dense feature mesh (outward normals).
+        params: the method parameters.
+
+    Returns:
+        The feature's :class:`FeatureDescriptor`.
+
+    Raises:
+        ValueError: the mesh has fewer than ``params.min_vertices`` vertices, or an unknown
+            ``params.local_descriptor``.
+    """
+    n = mesh.n_vertices
+    if n < params.min_vertices:
+        raise ValueError(
+            f"feature mesh too small for key points: {n} vertices, fewer than min_vertices = {params.min_vertices}"
+            f" (about {params.min_vertices * 0.22 * params.target_edge_mm ** 2 / 0.25:.0f} mm2 of surface)")
+    # small features keep at least min_keypoints key points: N_v / 100 alone would give a 5 mm boss
+    # only a handful, too few for a word histogram or a thickness histogram
+    k = min(n, max(n_keypoints_for(n, params), params.min_keypoints))
+    t0 = time.perf_counter()
+    kp = sample_keypoints(mesh.vertices, k, seed=params.seed, max_iter=params.kmeans_max_iter,
+                          tol=params.kmeans_tol, seed_sample=params.kmeans_seed_sample,
+                          lloyd_sample=params.kmeans_lloyd_sample, polish_iter=params.kmeans_polish_iter)
+    t1 = time.perf_counter()
+    local = {"pfh": pfh_descriptors, "fpfh": fpfh_descriptors}.get(params.local_descriptor)
+    if local is None:
+        raise ValueError(f"unknown local_descriptor {params.local_descriptor!r} (use 'pfh' or 'fpfh')")
+    pfh = local(mesh.vertices, mesh.normals, mesh.triangles, kp, radius=params.pfh_radius_mm,
+                bins=params.pfh_bins, euclidean_fallback=params.pfh_euclidean_fallback)
+    t2 = time.perf_counter()
+    th = thickness_histogram(mesh.vertices[kp], mesh.normals[kp], bins=params.th_bins,
+                             max_mm=params.th_max_mm, sign=params.th_sign)
+    t3 = time.perf_counter()
+    return FeatureDescriptor(keypoints=kp, keypoint_xyz=np.asarray(mesh.vertices, np.float64)[kp], pfh=pfh,
+                             th=th, timings={"keypoints": t1 - t0, "pfh": t2 - t1, "th": t3 - t2})

@@ -1,0 +1,93 @@
+"""What the evaluation compares: configurations, TH variants and the sweep's per-column parameters."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from typing import Sequence
+
+from ffc_cad.evaluation.classifiers import CLASSIFIERS, PAPER_CLASSIFIER
+from ffc_cad.evaluation.crossval import Config
+from ffc_cad.params import Params, ThicknessSign
+
+__all__ = ["N_WORDS_GRID", "TH_WEIGHTS", "th_variant_key", "th_variant_params", "sweep_params", "build_configs"]
+
+#: N_w values compared on the same folds (besides the params' N_w).
+N_WORDS_GRID: tuple[int, ...] = (4, 6, 8, 10, 12, 15, 20, 30)
+#: Factors on the TH block of the combined vector compared with k-NN (``FeatureClassifier.th_weight``).
+TH_WEIGHTS: tuple[float, ...] = (0.25, 0.5, 2.0, 4.0, 8.0)
+#: Classifiers also run on the N_w and TH variants.
+_VARIANT_CLASSIFIERS: tuple[str, ...] = ("knn", "svm-rbf")
+
+
+def th_variant_key(sign: ThicknessSign | str, th_max_mm: float) -> str:
+    """``"material-60"`` style key of a TH variant."""
+    return f"{ThicknessSign(sign).value}-{int(round(float(th_max_mm)))}"
+
+
+def th_variant_params(params: Params) -> dict[str, Params]:
+    """The TH variants compared: every sign rule at the params' range, and ranges 30/60/120 mm at its sign.
+
+    Args:
+        params: the base parameters.
+
+    Returns:
+        key -> parameters, excluding the base's own variant.
+    """
+    out: dict[str, Params] = {}
+    for sign in ThicknessSign:
+        out[th_variant_key(sign, params.th_max_mm)] = replace(params, th_sign=sign)
+    for mx in (30.0, 60.0, 120.0):
+        out[th_variant_key(params.th_sign, mx)] = replace(params, th_max_mm=mx)
+    out.pop(th_variant_key(params.th_sign, params.th_max_mm), None)
+    return out
+
+
+def sweep_params(params: Params, vertices_per_keypoint: int) -> Params:
+    """Parameters of one Figure-10 column.
+
+    ``min_keypoints`` scales with the density so that the same features (the same minimum vertex
+    count) are accepted at every density (a feature with a single key point has an all-zero TH).
+
+    Args:
+        params: base parameters (the densest column).
+        vertices_per_keypoint: the column's N_v / N_f.
+
+    Returns:
+        The column's parameters.
+    """
+    scale = params.vertices_per_keypoint / max(int(vertices_per_keypoint), 1)
+    return replace(params, vertices_per_keypoint=int(vertices_per_keypoint),
+                   min_keypoints=max(1, min(params.min_keypoints, int(math.floor(params.min_keypoints * scale)))))
+
+
+def build_configs(params: Params, th_keys: Sequence[str] = (), n_words_grid: Sequence[int] = N_WORDS_GRID,
+                  classifiers: Sequence[str] = tuple(CLASSIFIERS)) -> list[Config]:
+    """The configurations evaluated on the same folds.
+
+    Args:
+        params: base parameters (N_w, TH variant ``"default"``).
+        th_keys: other TH variants available.
+        n_words_grid: other N_w values.
+        classifiers: classifier names.
+
+    Returns:
+        Table 2 (paper: k-NN on bof/th/combined), every classifier on the three vectors,
+        N_w and TH variants with k-NN and SVM.
+    """
+    nw = params.n_words
+    cfgs = [Config(f"{k}/{PAPER_CLASSIFIER}", k, PAPER_CLASSIFIER, nw, group="table2") for k in ("bof", "th", "combined")]
+    cfgs += [Config(f"{k}/{c}", k, c, nw, group="classifiers")
+             for k in ("bof", "th", "combined") for c in classifiers if c != PAPER_CLASSIFIER]
+    cfgs += [Config(f"combined-sqrt/{c}", "combined-sqrt", c, nw, group="transforms")
+             for c in ("knn", "knn-std", "svm-rbf", "svm-rbf-balanced") if c in classifiers]
+    cfgs += [Config(f"{k}/{c}", k, c, nw, group="extensions") for k in ("shape", "combined+shape")
+             for c in ("knn-std", "svm-rbf", "svm-rbf-balanced", "random-forest", "logreg-balanced") if c in classifiers]
+    cfgs += [Config(f"combined/{c}/thw{w:g}", "combined", c, nw, group="th_weight", th_weight=w)
+             for w in TH_WEIGHTS for c in ("knn",) if c in classifiers]
+    var_clfs = [c for c in _VARIANT_CLASSIFIERS if c in classifiers]
+    cfgs += [Config(f"{k}/{c}/Nw{w}", k, c, w, group="n_words")
+             for w in n_words_grid if w != nw for k in ("bof", "combined") for c in var_clfs]
+    cfgs += [Config(f"{k}/{c}/{t}", k, c, nw, th_variant=t, group="th")
+             for t in th_keys for k in ("th", "combined") for c in var_clfs]
+    return cfgs

@@ -1,0 +1,181 @@
+"""Model files: a ZIP (``.npz``-compatible) of ``model.json`` and ``.npy`` arrays. Never pickle.
+
+Members:
+    ``model.json``: ``{"format": "ffc-model", "schema_version": 1, "created_with": {...},
+    "estimator": {constructor parameters}, "params": descriptor params or null, "classes": [...],
+    "n_words": N_w, "k_neighbors": K_N, "th": {"bins", "max_mm", "sign", "weight"}, "n_train": n,
+    "training": {"feature_ids": [...], "metadata": {...}}}``
+    ``codebook.npy``: (n_words, d_pfh) float64; ``vectors.npy``: (n, n_words + n_th) float64;
+    ``labels.npy``: (n,) int64 indices into ``classes``.
+
+Reading uses :mod:`zipfile` and ``np.load(allow_pickle=False)``: a stranger's model file cannot run
+code. Every problem raises :class:`ffc_cad.errors.ModelError` naming the file.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import sklearn
+
+from ffc_cad.errors import ModelError
+from ffc_cad.fileio import atomic_output
+from ffc_cad.learning.bof import BagOfFeatures
+from ffc_cad.learning.classifier import FeatureClassifier
+
+__all__ = ["FORMAT", "SCHEMA_VERSION", "save_model", "load_model"]
+
+FORMAT = "ffc-model"
+SCHEMA_VERSION = 1
+_ARRAYS = ("codebook", "vectors", "labels")
+_NPY_MAGIC = b"\x93NUMPY"
+
+
+def _version() -> str:
+    try:
+        import ffc_cad
+
+        return str(getattr(ffc_cad, "__version__", "unknown"))
+    except Exception:  # pragma: no cover - the package is always importable here
+        return "unknown"
+
+
+def _npy_bytes(arr: np.ndarray) -> bytes:
+    buf = io.BytesIO()
+    np.save(buf, arr, allow_pickle=False)
+    return buf.getvalue()
+
+
+def save_model(clf: FeatureClassifier, path: str | Path) -> None:
+    """Write a fitted classifier atomically.
+
+    Args:
+        clf: a classifier fitted with :meth:`FeatureClassifier.fit` (it needs the codebook).
+        path: target file (``.npz`` suggested).
+
+    Raises:
+        ValueError: the classifier is not fitted with a codebook.
+        ffc_cad.errors.OutputError: the path cannot be written.
+    """
+    if not hasattr(clf, "bof_") or not hasattr(clf, "vectors_"):
+        raise ValueError("only a classifier fitted on descriptors (with a codebook) can be saved")
+    params = clf.params or {}
+    meta: dict[str, Any] = {
+        "format": FORMAT,
+        "schema_version": SCHEMA_VERSION,
+        "created_with": {"ffc_cad": _version(), "numpy": np.__version__, "scikit-learn": sklearn.__version__},
+        "estimator": clf.get_params(deep=False),
+        "params": clf.params,
+        "classes": [str(c) for c in clf.classes_],
+        "n_words": int(clf.bof_.codebook_.shape[0]),
+        "k_neighbors": int(clf.k_neighbors),
+        "th": {"bins": int(clf.vectors_.shape[1] - clf.bof_.codebook_.shape[0]), "max_mm": params.get("th_max_mm"),
+               "sign": params.get("th_sign"), "weight": float(clf.th_weight)},
+        "n_train": int(len(clf.vectors_)),
+        "training": {"feature_ids": list(clf.feature_ids_), "metadata": clf.metadata_},
+    }
+    arrays = {"codebook": np.asarray(clf.bof_.codebook_, np.float64), "vectors": np.asarray(clf.vectors_, np.float64),
+              "labels": np.asarray(clf.labels_, np.int64)}
+    text = json.dumps(meta, indent=1, sort_keys=True)
+    with atomic_output(Path(path)) as tmp:
+        with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+            zf.writestr("model.json", text)
+            for name, arr in arrays.items():
+                zf.writestr(f"{name}.npy", _npy_bytes(arr))
+
+
+def _read_array(zf: zipfile.ZipFile, name: str, path: Path) -> np.ndarray:
+    member = f"{name}.npy"
+    if member not in zf.namelist():
+        raise ModelError(f"damaged model file: array {member} is missing", path)
+    data = zf.read(member)
+    if not data.startswith(_NPY_MAGIC):
+        raise ModelError(f"damaged model file: {member} is not a NumPy array", path)
+    try:
+        arr = np.load(io.BytesIO(data), allow_pickle=False)
+    except ValueError as err:
+        if "pickle" in str(err).lower() or "object" in str(err).lower():
+            raise ModelError(f"refused: {member} holds pickled (object) data", path) from None
+        raise ModelError(f"damaged model file: {member} cannot be read ({err})", path) from None
+    except Exception as err:
+        raise ModelError(f"damaged model file: {member} cannot be read ({err})", path) from None
+    if arr.dtype.kind not in "fiu":
+        raise ModelError(f"damaged model file: {member} has dtype {arr.dtype}", path)
+    return arr
+
+
+def load_model(path: str | Path) -> FeatureClassifier:
+    """Read a model file written by :func:`save_model`.
+
+    Args:
+        path: the model file.
+
+    Returns:
+        The fitted :class:`FeatureClassifier` (same predictions as the saved one).
+
+    Raises:
+        ModelError: missing file, not a ZIP, no or malformed ``model.json``, foreign format, other
+            schema version, missing, ill-shaped or pickled arrays.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise ModelError("is a folder, not a model file", path)
+    if not path.is_file():
+        raise ModelError("model file not found", path)
+    if not zipfile.is_zipfile(path):
+        raise ModelError("not a model file (not a ZIP/.npz archive)", path)
+    try:
+        with zipfile.ZipFile(path) as zf:
+            if "model.json" not in zf.namelist():
+                raise ModelError("not an ffc model file: model.json is missing", path)
+            try:
+                meta = json.loads(zf.read("model.json").decode("utf-8"))
+            except (ValueError, UnicodeDecodeError) as err:
+                raise ModelError(f"malformed model.json ({err})", path) from None
+            if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+                fmt = meta.get("format") if isinstance(meta, dict) else None
+                raise ModelError(f"foreign model format {fmt!r} (expected {FORMAT!r})", path)
+            if meta.get("schema_version") != SCHEMA_VERSION:
+                raise ModelError(f"model schema version {meta.get('schema_version')!r} is not supported "
+                                 f"(this ffc-cad reads {SCHEMA_VERSION})", path)
+            arrays = {name: _read_array(zf, name, path) for name in _ARRAYS}
+    except zipfile.BadZipFile as err:
+        raise ModelError(f"damaged model file ({err})", path) from None
+    return _build(meta, arrays, path)
+
+
+def _build(meta: dict[str, Any], arrays: dict[str, np.ndarray], path: Path) -> FeatureClassifier:
+    try:
+        classes = [str(c) for c in meta["classes"]]
+        n_words = int(meta["n_words"])
+        est = dict(meta.get("estimator") or {})
+        training = meta.get("training") or {}
+    except (KeyError, TypeError, ValueError) as err:
+        raise ModelError(f"malformed model.json (missing or bad field {err})", path) from None
+    codebook, vectors, labels = arrays["codebook"], arrays["vectors"], arrays["labels"]
+    n = len(vectors) if vectors.ndim == 2 else -1
+    ok = (codebook.ndim == 2 and codebook.shape[0] == n_words and codebook.dtype.kind == "f"
+          and vectors.ndim == 2 and vectors.shape[1] > n_words and vectors.dtype.kind == "f" and n > 0
+          and labels.shape == (n,) and labels.dtype.kind in "iu" and len(classes) > 0
+          and int(labels.min()) >= 0 and int(labels.max()) < len(classes))
+    if not ok:
+        raise ModelError("damaged model file: arrays have inconsistent shapes or types", path)
+    known = FeatureClassifier().get_params(deep=False)
+    try:
+        clf = FeatureClassifier(**{k: v for k, v in est.items() if k in known})
+        clf.n_words = n_words
+        bof = BagOfFeatures(n_words=n_words, random_state=clf.random_state, n_init=clf.n_init)
+        bof.codebook_ = codebook.astype(np.float64)
+        bof.n_features_in_ = codebook.shape[1]
+        clf.bof_ = bof
+        clf._set_database(vectors.astype(np.float64), labels.astype(np.int64), np.asarray(classes, dtype=str))
+        clf.feature_ids_ = [str(i) for i in training.get("feature_ids", range(n))]
+        clf.metadata_ = dict(training.get("metadata") or {})
+    except (TypeError, ValueError, AttributeError) as err:  # sklearn's InvalidParameterError is a ValueError
+        raise ModelError(f"malformed model.json ({err})", path) from None
+    return clf

@@ -1,0 +1,292 @@
+"""Assemble one labelled part: a base, features placed without touching, fused, blended, holed, moved."""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+
+import build123d as bd
+import numpy as np
+from OCP.gp import gp_Quaternion, gp_Trsf, gp_Vec
+
+from ffc_cad.synth.bases import Base, Frame, Surface, make_base
+from ffc_cad.synth.bosses import build_boss
+from ffc_cad.synth.history import HistoryError, LabelledShape
+from ffc_cad.synth.others import build_other
+from ffc_cad.synth.ribs import build_gusset, build_rib
+from ffc_cad.synth.shapes import SiteInfo
+from ffc_cad.synth.types import Capsule, Family, FeatureKind, FeatureSpec, Label
+
+__all__ = ["PlacedFeature", "BuiltPart", "build_part", "KIND_WEIGHTS"]
+
+GAP = 3.0  #: minimum clearance between footprints (fillets included), mm
+MARGIN = 2.5  #: minimum clearance to the edge of a surface, mm
+
+#: relative frequency of each kind within its label (lugs and gussets only where possible)
+KIND_WEIGHTS: dict[Label, dict[FeatureKind, float]] = {
+    Label.BOSS: {FeatureKind.BOSS_ROUND: 0.34, FeatureKind.BOSS_ELLIPTIC: 0.1, FeatureKind.BOSS_OBROUND: 0.12,
+                 FeatureKind.BOSS_STUBBY: 0.26, FeatureKind.BOSS_LUG: 0.18},
+    Label.RIB: {FeatureKind.RIB_STRAIGHT: 0.4, FeatureKind.RIB_ARC: 0.2, FeatureKind.RIB_SPLINE: 0.15,
+                FeatureKind.RIB_GUSSET: 0.35},
+    Label.OTHER: {FeatureKind.OTHER_PAD: 0.2, FeatureKind.OTHER_DOME: 0.14, FeatureKind.OTHER_BUMP: 0.16,
+                  FeatureKind.OTHER_RIDGE: 0.12, FeatureKind.OTHER_FRUSTUM: 0.1, FeatureKind.OTHER_PRISM: 0.18,
+                  FeatureKind.OTHER_RING: 0.1},
+}
+
+
+@dataclass
+class PlacedFeature:
+    """A feature in world coordinates (before the part's final random motion)."""
+
+    spec: FeatureSpec
+    surface: str
+    solid: bd.Shape
+    hole: bd.Shape | None
+    capsules: dict[str, Capsule]
+
+
+@dataclass
+class BuiltPart:
+    """A finished part: its solid with face owners, the features, and the final rigid motion."""
+
+    family: Family
+    base: Base
+    features: list[PlacedFeature]
+    labelled: LabelledShape
+    motion: gp_Trsf
+    params: dict[str, object] = field(default_factory=dict)
+
+    def feature_faces(self) -> dict[int, list[int]]:
+        """Feature number (1-based) -> 0-based face indices of ``labelled.shape``."""
+        out: dict[int, list[int]] = {}
+        for i, k in enumerate(self.labelled.owner):
+            if k:
+                out.setdefault(k, []).append(i)
+        return out
+
+    def envelope(self, k: int) -> list:
+        """Feature ``k``'s own solid (and its through-hole tool) as OCP shapes, moved like the part."""
+        pf = self.features[k - 1]
+        shapes = [pf.solid.wrapped] + ([pf.hole.wrapped] if pf.hole is not None else [])
+        return [s.Moved(_loc(self.motion)) for s in shapes]
+
+
+def _loc(trsf: gp_Trsf):
+    from OCP.TopLoc import TopLoc_Location
+
+    return TopLoc_Location(trsf)
+
+
+def _kinds(label: Label, surface: Surface, base: Base) -> tuple[list[FeatureKind], np.ndarray]:
+    w = dict(KIND_WEIGHTS[label])
+    if not surface.lug_edges:
+        w.pop(FeatureKind.BOSS_LUG, None)
+    if base.corner is None or surface.name != "top":
+        w.pop(FeatureKind.RIB_GUSSET, None)
+    if surface.curvature_radius is not None:
+        w.pop(FeatureKind.OTHER_RIDGE, None)
+    kinds = list(w)
+    p = np.array([w[k] for k in kinds])
+    return kinds, p / p.sum()
+
+
+def _embed(surface: Surface) -> float:
+    return min(0.55 * surface.thickness, 6.0)
+
+
+def _free(uv: np.ndarray, obstacles: list[Capsule]) -> float:
+    c = Capsule(tuple(uv), tuple(uv), 0.0)
+    return min((c.distance(o) for o in obstacles), default=math.inf)
+
+
+def _build(kind: FeatureKind, rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    label = kind.value.split("-")[0]
+    try:
+        if label == "boss":
+            spec = build_boss(kind, rng, site)
+        elif label == "rib":
+            spec = build_rib(kind, rng, site)
+        else:
+            spec = build_other(kind, rng, site)
+    except Exception:  # noqa: BLE001 - an OCCT construction failure: try another feature
+        return None
+    if spec is None or not spec.solid.is_valid or len(spec.solid.solids()) != 1:
+        return None
+    return spec
+
+
+def _attached(base: bd.Shape, solid: bd.Shape) -> bool:
+    try:
+        common = base & solid
+    except Exception:  # noqa: BLE001
+        return False
+    return common is not None and common.volume > 1e-3 * max(solid.volume, 1.0)
+
+
+class _Layout:
+    def __init__(self, base: Base, rng: np.random.Generator) -> None:
+        self.base = base
+        self.rng = rng
+        self.obstacles: dict[str, list[Capsule]] = {s.name: [] for s in base.surfaces}
+        self.placed: list[PlacedFeature] = []
+
+    def _world(self, spec: FeatureSpec, frame: Frame) -> tuple[bd.Shape, bd.Shape | None]:
+        plane = frame.plane()
+        solid = plane * spec.solid
+        hole = plane * spec.through_hole if spec.through_hole is not None else None
+        return solid, hole
+
+    def place(self, label: Label, attempts: int = 30) -> bool:
+        rng = self.rng
+        surfaces = self.base.surfaces
+        areas = np.array([s.area for s in surfaces])
+        for _ in range(attempts):
+            surface = surfaces[int(rng.choice(len(surfaces), p=areas / areas.sum()))]
+            kinds, p = _kinds(label, surface, self.base)
+            kind = kinds[int(rng.choice(len(kinds), p=p))]
+            if kind is FeatureKind.RIB_GUSSET:
+                if self._gusset():
+                    return True
+                continue
+            if kind is FeatureKind.BOSS_LUG:
+                if self._lug(surface):
+                    return True
+                continue
+            # best of a few candidate sites most of the time (roomier sites, larger features), else random
+            n_cand = 6 if rng.random() < 0.6 else 1
+            best_uv, space = None, -math.inf
+            for _c in range(n_cand):
+                cand = surface.sample(rng)
+                room = min(surface.inner_distance(cand) - MARGIN, _free(cand, self.obstacles[surface.name]) - GAP)
+                if room > space:
+                    best_uv, space = cand, room
+            uv = best_uv
+            embed = _embed(surface)
+            if surface.curvature_radius is not None:
+                space = min(space, math.sqrt(2 * surface.curvature_radius * 0.6 * embed))
+            if space < 4.0:
+                continue
+            site = SiteInfo(space, embed, surface.thickness, surface.through_ok)
+            spec = _build(kind, rng, site)
+            if spec is None:
+                continue
+            theta = float(rng.uniform(0, 2 * math.pi))
+            d = np.array([math.cos(theta), math.sin(theta)]) * spec.half_length
+            cap = Capsule(tuple(uv - d), tuple(uv + d), spec.radius)
+            if min(surface.inner_distance(np.array(cap.p)), surface.inner_distance(np.array(cap.q))) < cap.radius + MARGIN:
+                continue
+            if any(cap.distance(o) < GAP for o in self.obstacles[surface.name]):
+                continue
+            frame = surface.frame_at(float(uv[0]), float(uv[1])).rotated(theta)
+            self._add(spec, surface.name, frame, {surface.name: cap})
+            return True
+        return False
+
+    def _add(self, spec: FeatureSpec, surface: str, frame: Frame, caps: dict[str, Capsule]) -> None:
+        solid, hole = self._world(spec, frame)
+        for name, cap in caps.items():
+            self.obstacles[name].append(cap)
+        self.placed.append(PlacedFeature(spec, surface, solid, hole, caps))
+
+    def _lug(self, surface: Surface) -> bool:
+        rng = self.rng
+        (a, b) = surface.lug_edges[int(rng.integers(len(surface.lug_edges)))]
+        a, b = np.array(a, float), np.array(b, float)
+        e = b - a
+        length = float(np.linalg.norm(e))
+        if length < 20:
+            return False
+        t = float(rng.uniform(0.15, 0.85))
+        edge_pt = a + t * e
+        out = np.array([e[1], -e[0]]) / length  # outward for a CCW polygon
+        free = min(_free(edge_pt, self.obstacles[surface.name]) - GAP, 0.3 * length)
+        if free < 6:
+            return False
+        embed = surface.thickness * float(rng.uniform(0.3, 0.75))
+        spec = build_boss(FeatureKind.BOSS_LUG, rng, SiteInfo(free * 0.7, embed, surface.thickness, surface.through_ok))
+        if spec is None:
+            return False
+        r = spec.radius - spec.base_fillet
+        centre = edge_pt + out * r * float(rng.uniform(0.15, 0.6))
+        cap = Capsule(tuple(centre), tuple(centre), spec.radius)
+        if any(cap.distance(o) < GAP for o in self.obstacles[surface.name]):
+            return False
+        frame = surface.frame_at(float(centre[0]), float(centre[1])).rotated(float(rng.uniform(0, 2 * math.pi)))
+        spec.params["overhang"] = True
+        self._add(spec, surface.name, frame, {surface.name: cap})
+        return True
+
+    def _gusset(self) -> bool:
+        rng = self.rng
+        c = self.base.corner
+        if c is None:
+            return False
+        y = float(rng.uniform(c.y_range[0] + 10, c.y_range[1] - 10))
+        spec = build_gusset(rng, c.plate_depth, c.wall_height, c.plate_thickness, c.wall_thickness)
+        if spec is None:
+            return False
+        a, b = spec.params["a"], spec.params["b"]
+        cap_top = Capsule((0.0, y), (a, y), spec.radius)
+        cap_wall = Capsule((y, 0.0), (y, b), spec.radius)
+        if abs(y) + spec.radius + MARGIN > (c.y_range[1] - c.y_range[0]) / 2:
+            return False
+        if any(cap_top.distance(o) < GAP for o in self.obstacles["top"]):
+            return False
+        if any(cap_wall.distance(o) < GAP for o in self.obstacles["wall"]):
+            return False
+        frame = Frame(np.array([0.0, y, 0.0]), np.array([1.0, 0, 0]), np.array([0, 0, 1.0]))
+        self._add(spec, "corner", frame, {"top": cap_top, "wall": cap_wall})
+        return True
+
+
+def _random_motion(rng: np.random.Generator) -> gp_Trsf:
+    q = rng.normal(size=4)
+    q /= np.linalg.norm(q)
+    trsf = gp_Trsf()
+    trsf.SetRotation(gp_Quaternion(float(q[0]), float(q[1]), float(q[2]), float(q[3])))
+    move = gp_Trsf()
+    move.SetTranslation(gp_Vec(*(float(v) for v in rng.uniform(-100, 100, 3))))
+    return move.Multiplied(trsf)
+
+
+def build_part(family: Family, rng: np.random.Generator, labels: list[Label] | None = None) -> BuiltPart:
+    """Build one part.
+
+    Args:
+        family: base family.
+        rng: the part's random generator (everything is drawn from it, in a fixed order).
+        labels: the features wanted, in order (None: 3-7 features of random labels).
+
+    Returns:
+        The part; ``params['missing']`` lists requested labels that did not fit.
+
+    Raises:
+        HistoryError: a boolean or check failed (retry with another generator).
+    """
+    base = make_base(family, rng)
+    if labels is None:
+        n = int(rng.integers(3, 8))
+        labels = [Label(v) for v in rng.choice([lab.value for lab in Label], size=n, p=[0.37, 0.37, 0.26])]
+    layout = _Layout(base, rng)
+    missing: list[Label] = []
+    for lab in labels:
+        if not layout.place(lab):
+            missing.append(lab)
+    feats = [f for f in layout.placed if _attached(base.solid, f.solid)]
+    missing += [f.spec.label for f in layout.placed if f not in feats]
+    if not feats:
+        raise HistoryError("no feature fitted")
+    ls = LabelledShape.fuse(base.solid.wrapped, [f.solid.wrapped for f in feats])
+    for k, f in enumerate(feats, start=1):
+        if f.spec.base_fillet > 0:
+            ls, used = ls.fillet_foot(k, f.spec.base_fillet)
+            f.spec.params["base_fillet"] = used
+    ls = ls.cut_holes({k: f.hole.wrapped for k, f in enumerate(feats, start=1) if f.hole is not None})
+    motion = _random_motion(rng)
+    ls = ls.transformed(motion)
+    counts = Counter(ls.owner)
+    for k in range(1, len(feats) + 1):
+        if counts.get(k, 0) == 0:
+            raise HistoryError(f"feature {k} has no face")
+    return BuiltPart(family, base, feats, ls, motion, {"missing": [m.value for m in missing]})

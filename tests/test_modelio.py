@@ -1,0 +1,150 @@
+"""Model files: round trip, and every damaged / foreign / pickled file raises ModelError."""
+
+from __future__ import annotations
+
+import io
+import json
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ffc_cad.descriptors import FeatureDescriptor
+from ffc_cad.errors import ModelError
+from ffc_cad.learning import FeatureClassifier, load_model, save_model
+from ffc_cad.params import Params
+
+
+def _dataset(names: list[str], per: int, seed: int) -> tuple[list[FeatureDescriptor], list[str]]:
+    """Toy descriptors: class-specific PFH bin ranges and TH peaks."""
+    rng = np.random.default_rng(seed)
+    descs, labels = [], []
+    for kind, name in enumerate(names):
+        for _ in range(per):
+            k = int(rng.integers(30, 60))
+            pfh = rng.random((k, 375)) * 0.1
+            pfh[:, 100 * kind:100 * kind + 20] += rng.random((k, 20))
+            th = np.exp(-0.5 * ((np.arange(50) - (10 + 12 * kind)) / 2.0) ** 2) + rng.random(50) * 0.01
+            descs.append(FeatureDescriptor(np.arange(k), np.zeros((k, 3)), pfh / pfh.sum(1, keepdims=True),
+                                           th / th.sum(), {}))
+            labels.append(name)
+    return descs, labels
+
+
+@pytest.fixture(scope="module")
+def fitted() -> tuple[FeatureClassifier, list]:
+    train, y = _dataset(["boss", "other", "rib"], per=4, seed=0)
+    clf = FeatureClassifier(n_words=6, th_weight=0.5, params=Params().to_dict())
+    clf.fit(train, y, feature_ids=[f"part{i}/Face{i + 1}" for i in range(len(y))], metadata={"note": "toy"})
+    test, _ = _dataset(["boss", "other", "rib"], per=3, seed=5)
+    return clf, test
+
+
+def _members(path: Path) -> dict[str, bytes]:
+    with zipfile.ZipFile(path) as zf:
+        return {n: zf.read(n) for n in zf.namelist()}
+
+
+def _write(path: Path, members: dict[str, bytes]) -> Path:
+    with zipfile.ZipFile(path, "w") as zf:
+        for n, data in members.items():
+            zf.writestr(n, data)
+    return path
+
+
+def test_round_trip(tmp_path: Path, fitted) -> None:
+    clf, test = fitted
+    path = tmp_path / "model.npz"
+    clf.save(path)
+    back = FeatureClassifier.load(path)
+    assert np.array_equal(back.predict(test), clf.predict(test))
+    assert np.array_equal(back.votes(test), clf.votes(test))
+    assert np.array_equal(back.bof_.codebook_, clf.bof_.codebook_)
+    assert back.get_params() == clf.get_params()
+    assert back.feature_ids_ == clf.feature_ids_ and back.metadata_ == {"note": "toy"}
+    assert list(back.classes_) == ["boss", "other", "rib"]
+    meta = json.loads(_members(path)["model.json"])
+    assert meta["format"] == "ffc-model" and meta["schema_version"] == 1
+    assert meta["n_words"] == 6 and meta["k_neighbors"] == 3 and meta["th"]["bins"] == 50
+    assert meta["params"]["pfh_radius_mm"] == 2.5 and "ffc_cad" in meta["created_with"]
+    with np.load(path, allow_pickle=False) as npz:  # .npz-compatible
+        assert npz["vectors"].shape == (12, 56)
+    assert [p.name for p in tmp_path.iterdir()] == ["model.npz"]  # atomic: no leftovers
+    save_model(back, tmp_path / "again.npz")
+    assert np.array_equal(load_model(tmp_path / "again.npz").predict(test), clf.predict(test))
+
+
+def _npy(arr: np.ndarray, allow_pickle: bool = False) -> bytes:
+    buf = io.BytesIO()
+    np.save(buf, arr, allow_pickle=allow_pickle)
+    return buf.getvalue()
+
+
+def _cases(good: dict[str, bytes]) -> dict[str, dict[str, bytes]]:
+    meta = json.loads(good["model.json"])
+    cases = {}
+    cases["no model.json"] = {k: v for k, v in good.items() if k != "model.json"}
+    cases["malformed JSON"] = {**good, "model.json": b"{not json"}
+    cases["json not object"] = {**good, "model.json": b"[1, 2]"}
+    cases["foreign format"] = {**good, "model.json": json.dumps({**meta, "format": "other-tool"}).encode()}
+    cases["schema 2"] = {**good, "model.json": json.dumps({**meta, "schema_version": 2}).encode()}
+    no_classes = {k: v for k, v in meta.items() if k != "classes"}
+    cases["missing classes"] = {**good, "model.json": json.dumps(no_classes).encode()}
+    cases["bad estimator"] = {**good, "model.json": json.dumps({**meta, "estimator": {"k_neighbors": "x"}}).encode()}
+    cases["missing array"] = {k: v for k, v in good.items() if k != "vectors.npy"}
+    cases["truncated array"] = {**good, "codebook.npy": good["codebook.npy"][:60]}
+    cases["not npy"] = {**good, "labels.npy": b"hello world"}
+    cases["ill-shaped"] = {**good, "labels.npy": _npy(np.zeros(3, np.int64))}
+    cases["label out of range"] = {**good, "labels.npy": _npy(np.full(12, 9, np.int64))}
+    cases["string array"] = {**good, "vectors.npy": _npy(np.array(["a", "b"]))}
+    cases["pickled array"] = {**good, "vectors.npy": _npy(np.array([{"x": 1}], dtype=object), allow_pickle=True)}
+    return cases
+
+
+def test_damaged_files_raise_model_error(tmp_path: Path, fitted) -> None:
+    clf, _ = fitted
+    good_path = tmp_path / "good.npz"
+    clf.save(good_path)
+    good = _members(good_path)
+    for name, members in _cases(good).items():
+        path = _write(tmp_path / f"{name.replace(' ', '_')}.npz", members)
+        with pytest.raises(ModelError) as err:
+            load_model(path)
+        msg = str(err.value)
+        assert str(path) in msg and "\n" not in msg, name
+    assert "pickled" in str(pytest.raises(ModelError, load_model, tmp_path / "pickled_array.npz").value)
+
+
+def test_missing_and_non_zip(tmp_path: Path) -> None:
+    with pytest.raises(ModelError, match="not found"):
+        load_model(tmp_path / "absent.npz")
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(b"PK\x03\x04 this is not really a zip")
+    with pytest.raises(ModelError):
+        load_model(junk)
+    text = tmp_path / "model.json"
+    text.write_text("{}")
+    with pytest.raises(ModelError, match="not a model file"):
+        load_model(text)
+    with pytest.raises(ModelError):
+        load_model(tmp_path)  # a folder
+
+
+def test_pickle_never_loaded(tmp_path: Path, fitted, monkeypatch) -> None:
+    clf, _ = fitted
+    path = tmp_path / "m.npz"
+    clf.save(path)
+    import pickle
+
+    def boom(*a, **k):
+        raise AssertionError("pickle used")
+
+    monkeypatch.setattr(pickle, "load", boom)
+    monkeypatch.setattr(pickle, "loads", boom)
+    load_model(path)
+
+
+def test_unfitted_cannot_be_saved(tmp_path: Path) -> None:
+    with pytest.raises(ValueError):
+        save_model(FeatureClassifier(), tmp_path / "x.npz")

@@ -1,0 +1,194 @@
+"""Tests of the synthetic labelled-part generator (ffc_cad.synth)."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from OCP.BRepCheck import BRepCheck_Analyzer
+
+from ffc_cad.errors import InputError, OutputError
+from ffc_cad.featuremap import load_feature_map, save_feature_map, Feature
+from ffc_cad.synth import Family, FeatureKind, Label, generate_dataset
+from ffc_cad.synth import dataset as ds
+from ffc_cad.synth.bosses import BOSS_KINDS, build_boss
+from ffc_cad.synth.history import HistoryError
+from ffc_cad.synth.labels import Envelope, check_labels
+from ffc_cad.synth.others import OTHER_KINDS, build_other
+from ffc_cad.synth.ribs import RIB_KINDS, build_gusset, build_rib
+from ffc_cad.synth.shapes import SiteInfo
+from ffc_cad.synth.types import KIND_LABEL
+
+
+def _envelopes(out: Path, seed: int) -> list[tuple[dict, dict[str, Envelope]]]:
+    man = json.loads((out / "manifest.json").read_text())
+    result = []
+    for i, rec in enumerate(man["records"]):
+        built = ds.make_part(rec["family"], seed, i, rec["requested"], rec["attempt"])
+        envs = {}
+        for fid, k in zip(rec["kinds"], sorted(built.feature_faces())):
+            envs[fid] = Envelope(built.envelope(k), float(built.features[k - 1].spec.params.get("base_fillet", 0.0)))
+        result.append((rec, envs))
+    return result
+
+
+@pytest.fixture(scope="module")
+def small_set(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, int, ds.DatasetSummary]:
+    out = tmp_path_factory.mktemp("synth")
+    seed = 21
+    summary = generate_dataset(out, 5, seed, gallery=True)
+    return out, seed, summary
+
+
+@pytest.mark.parametrize("kind", BOSS_KINDS + RIB_KINDS + OTHER_KINDS)
+def test_every_feature_kind_builds(kind: FeatureKind) -> None:
+    built = 0
+    for seed in range(5):
+        rng = np.random.default_rng(seed)
+        site = SiteInfo(space=45.0, embed=4.0, thickness=10.0)
+        label = KIND_LABEL[kind]
+        spec = (build_boss if label is Label.BOSS else build_rib if label is Label.RIB else build_other)(kind, rng, site)
+        if spec is None:
+            continue
+        assert spec.solid.is_valid and len(spec.solid.solids()) == 1, (kind, seed)
+        assert spec.half_length + spec.radius <= site.space + 1e-6, (kind, seed, spec.params)
+        built += 1
+    assert built >= 3, kind
+
+
+def test_gusset_builds() -> None:
+    for seed in range(4):
+        spec = build_gusset(np.random.default_rng(seed), 80.0, 90.0, 10.0, 8.0)
+        assert spec is not None and spec.solid.is_valid and len(spec.solid.solids()) == 1
+
+
+@pytest.mark.parametrize("family", list(Family))
+def test_every_family_builds_a_valid_labelled_solid(family: Family) -> None:
+    for seed in (0, 1, 2):
+        for attempt in range(ds.MAX_ATTEMPTS):
+            try:
+                part = ds.make_part(family, seed, 0, None, attempt)
+                break
+            except HistoryError:
+                continue
+        else:
+            pytest.fail(f"{family.value} seed {seed}: every attempt failed")
+        assert BRepCheck_Analyzer(part.labelled.shape).IsValid()
+        owners = set(part.labelled.owner)
+        assert 0 in owners  # base faces exist
+        assert owners - {0} == set(range(1, len(part.features) + 1))  # every feature kept faces
+
+
+def test_written_files_and_summary(small_set: tuple[Path, int, ds.DatasetSummary]) -> None:
+    out, _, summary = small_set
+    assert summary.parts == 5
+    assert sorted(p.name for p in out.glob("part_*.step")) == [f"part_{i:04d}.step" for i in range(1, 6)]
+    total = 0
+    fams = set()
+    for rec in summary.records:
+        fmap = load_feature_map(out / rec.features)
+        assert fmap.part == rec.step and fmap.part_path().is_file()
+        assert fmap.labelled and {f.label for f in fmap.features} <= {"boss", "rib", "other"}
+        total += len(fmap.features)
+        fams.add(rec.family)
+    assert fams == {f.value for f in Family}  # 5 parts cover every family
+    assert sum(summary.features.values()) == total
+    assert summary.seconds_per_part > 0
+    assert summary.gallery and Path(summary.gallery).stat().st_size > 10_000
+
+
+def test_labels_pass_the_geometric_check(small_set: tuple[Path, int, ds.DatasetSummary]) -> None:
+    out, seed, _ = small_set
+    for rec, envs in _envelopes(out, seed):
+        problems = check_labels(out / rec["step"], out / rec["features"], envs)
+        assert problems == [], (rec["step"], rec["kinds"], problems)
+
+
+def test_geometric_check_catches_a_wrong_label(small_set: tuple[Path, int, ds.DatasetSummary], tmp_path: Path
+                                               ) -> None:
+    out, seed, _ = small_set
+    rec, envs = _envelopes(out, seed)[1]
+    fmap = load_feature_map(out / rec["features"])
+    used = {n for f in fmap.features for n in f.faces}
+    from ffc_cad.cad.reader import load_part
+
+    n_faces = load_part(out / rec["step"]).n_faces
+    base_face = next(n for n in range(1, n_faces + 1) if n not in used)
+    f0 = fmap.features[0]
+    fmap.features[0] = Feature(f0.id, f0.faces + (base_face,), f0.label)
+    bad = tmp_path / "bad.features.json"
+    fmap.part = str((out / rec["step"]).resolve())
+    save_feature_map(fmap, bad)
+    problems = check_labels(out / rec["step"], bad, envs)
+    assert any(f"Face{base_face} " in p for p in problems), problems
+
+
+def test_same_seed_same_files(tmp_path: Path) -> None:
+    a, b = tmp_path / "a", tmp_path / "b"
+    generate_dataset(a, 2, 5, families=["plate", "bracket"])  # in a helper process
+    generate_dataset(b, 2, 5, families=["plate", "bracket"], isolate=False)  # in this one
+    for name in ("part_0001.features.json", "part_0002.features.json", "part_0001.step", "part_0002.step",
+                 "manifest.json"):
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    c = tmp_path / "c"
+    generate_dataset(c, 1, 6, families=["plate", "bracket"], isolate=False)
+    assert (a / "part_0001.step").read_bytes() != (c / "part_0001.step").read_bytes()
+
+
+def test_preset_gives_the_requested_counts(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    for preset, (targets, parts) in ds.PRESET_TARGETS.items():
+        plan = ds.plan_parts(parts, 3, list(Family), preset)
+        assert len(plan) == parts
+        got = {lab: sum(labels.count(lab) for _, labels in plan) for lab in Label}
+        assert got == targets
+    assert ds.PRESET_TARGETS[ds.Preset.PAPER_LIKE][0] == {Label.BOSS: 75, Label.RIB: 87, Label.OTHER: 23}
+    assert sum(ds.PRESET_TARGETS[ds.Preset.LARGE][0].values()) >= 600
+    # a real (scaled-down) run: the counts written are exactly the requested ones
+    small = {ds.Preset.PAPER_LIKE: ({Label.BOSS: 4, Label.RIB: 5, Label.OTHER: 2}, 3)}
+    monkeypatch.setattr(ds, "PRESET_TARGETS", small)
+    summary = generate_dataset(tmp_path, None, 4, preset="paper-like", isolate=False)
+    assert summary.parts == 3
+    assert summary.features == {"boss": 4, "rib": 5, "other": 2}
+
+
+@pytest.mark.parametrize("count", [0, -3, 2.5, "3", True])
+def test_bad_count(tmp_path: Path, count: object) -> None:
+    with pytest.raises(InputError, match="count"):
+        generate_dataset(tmp_path, count, 1)  # type: ignore[arg-type]
+
+
+def test_bad_family_lists_known_ones(tmp_path: Path) -> None:
+    with pytest.raises(InputError) as err:
+        generate_dataset(tmp_path, 1, 1, families=["plate", "teapot"])
+    msg = str(err.value)
+    assert "teapot" in msg and all(f.value in msg for f in Family)
+
+
+def test_bad_preset_and_seed(tmp_path: Path) -> None:
+    with pytest.raises(InputError, match="paper-like"):
+        generate_dataset(tmp_path, 1, 1, preset="huge")
+    with pytest.raises(InputError, match="seed"):
+        generate_dataset(tmp_path, 1, -1)
+    with pytest.raises(InputError, match="count"):
+        generate_dataset(tmp_path, None, 1)
+
+
+def test_unwritable_output(tmp_path: Path) -> None:
+    f = tmp_path / "file"
+    f.write_text("x")
+    with pytest.raises(OutputError):
+        generate_dataset(f, 1, 1)
+    with pytest.raises(OutputError):
+        generate_dataset(f / "sub", 1, 1)
+    if os.geteuid() != 0:
+        ro = tmp_path / "ro"
+        ro.mkdir()
+        ro.chmod(0o500)
+        try:
+            with pytest.raises(OutputError):
+                generate_dataset(ro, 1, 1)
+        finally:
+            ro.chmod(0o700)
