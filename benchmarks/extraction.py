@@ -142,7 +142,7 @@ def _real(folder: Path) -> None:
               f"{len(det.features)} features (faces/feature median {np.median(nf) if nf else 0:.0f}, max "
               f"{max(nf, default=0)}; extent mm min {min(sizes, default=0):.1f} median "
               f"{np.median(sizes) if sizes else 0:.1f} max {max(sizes, default=0):.1f}), "
-              f"{len(det.rejected)} groups rejected by size, {dt:.2f} s")
+              f"rejected {dict(Counter(r[2] for r in det.rejected))}, {dt:.2f} s")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -171,6 +171,28 @@ def cmd_extract(args: argparse.Namespace) -> int:
     return ExitCode.OK
 
 
+def cmd_label(args: argparse.Namespace) -> int:
+    from ffc_cad.cad.labels import write_labeled_step
+    from ffc_cad.cad.reader import load_part
+    from ffc_cad.classes import colour_for, face_name_for
+    from ffc_cad.featuremap import load_feature_map
+
+    part_path = Path(args.part)
+    out = _out_path(args.out)
+    if out is not None and part_path.exists() and out.resolve() == part_path.resolve():
+        raise InputError("the output path is the input file (the input is never overwritten)", out)
+    fmap = load_feature_map(args.features)
+    unlabelled = [f.id for f in fmap.features if f.label is None]
+    if unlabelled:
+        raise InputError(f"feature {unlabelled[0]!r} has no label", args.features)
+    part = load_part(part_path)
+    fmap.validate_faces(part.n_faces)
+    faces = {n: (face_name_for(f.label, f.id), colour_for(f.label)) for f in fmap.features for n in f.faces}
+    write_labeled_step(part, faces, out)  # type: ignore[arg-type]
+    print(f"{len(fmap.features)} features, {len(faces)} faces labeled -> {out}")
+    return ExitCode.OK
+
+
 def cmd_faces(args: argparse.Namespace) -> int:
     from ffc_cad.cad.reader import face_table, load_part
 
@@ -260,6 +282,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("part")
     p.add_argument("--out", metavar="MAP.json", help="write the map here (default: stdout)")
     p.set_defaults(func=cmd_extract)
+
+    p = sub.add_parser("label", help="write a feature map's own labels onto the faces of a STEP",
+                       description="Write PART as STEP with each face of every labelled feature of MAP named "
+                       "ffc:<label>:<id> and coloured by class (ground truth, or labels edited by hand).")
+    p.add_argument("part")
+    p.add_argument("--features", metavar="MAP.json", required=True)
+    p.add_argument("--out", metavar="LABELED.step", required=True)
+    p.set_defaults(func=cmd_label)
 
     p = sub.add_parser("faces", help="list a part's faces (FaceN, surface type, area, centre)")
     p.add_argument("part")

@@ -183,7 +183,7 @@ def test_report_files_hold_report_json_numbers(tmp_path):
     rep = evaluate_data(data, folds=3, seed=0, report_dir=tmp_path, params=params, th_variants=th_var,
                         describe_at=describe_at, sweep_densities=[200, 100], sweep_n_words=[2, 3, 4],
                         n_words_grid=(4,), bof_factory=KMeansCodebook, progress=False, dataset_label="synthetic",
-                        classifiers=("knn", "knn-std", "svm-rbf", "random-forest", "logreg-balanced"))
+                        classifiers=("knn", "knn-std", "svm-rbf", "logreg-balanced"), shipped=False)
     for name in ("report.md", "report.json", "confusion.png", "sweep_bof.png", "sweep_combined.png", "visual_words.png"):
         assert (tmp_path / name).is_file() and (tmp_path / name).stat().st_size > 0, name
     js = json.loads((tmp_path / "report.json").read_text())
@@ -217,7 +217,7 @@ def test_report_files_hold_report_json_numbers(tmp_path):
         assert float(row[4]) == pytest.approx(sw["row_std"]["bof"][i], abs=5e-3)
     assert sw["vertices_per_keypoint"] == [200, 100] and sw["relative_density"] == [0.5, 1.0]
     names = {r["name"] for r in js["comparison"]}
-    assert {"combined/knn", "combined/svm-rbf", "combined/random-forest", "combined/knn/air-60",
+    assert {"combined/knn", "combined/svm-rbf", "combined/logreg-balanced", "combined/knn/air-60",
             "bof/knn/Nw4"} <= names
     assert js["timings"]["learning"]["pfh"] == pytest.approx(0.02)
     assert js["timings"]["identification"]["total"] > 0.031
@@ -333,3 +333,18 @@ def test_run_evaluation_skips_unusable_features(tmp_path, monkeypatch):
     assert {"combined/knn/air-60", "th/svm-rbf/material-120"} <= {r["name"] for r in rep["comparison"]}
     assert rep["shipped"]["accuracy"] > 0.5
     assert (tmp_path / "rep" / "report.json").is_file()
+
+
+def test_small_class_fails_before_any_description(tmp_path, monkeypatch):
+    import ffc_cad.pipeline as pipeline
+
+    feats = [{"id": f"b{i}", "faces": [f"Face{i + 1}"], "label": "boss"} for i in range(12)]
+    feats += [{"id": f"r{i}", "faces": [f"Face{i + 20}"], "label": "rib"} for i in range(4)]
+    (tmp_path / "a.features.json").write_text(json.dumps({"format": "ffc-features/1", "part": "a.step", "features": feats}))
+
+    def boom(*a, **k):
+        raise AssertionError("described although the class check must fail first")
+
+    monkeypatch.setattr(pipeline, "describe_part_features", boom)
+    with pytest.raises(InputError, match=r"class 'rib' has 4 \(need at least 10"):
+        run_evaluation(tmp_path, folds=10, report_dir=tmp_path / "r", progress=False)

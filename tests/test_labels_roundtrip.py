@@ -105,3 +105,26 @@ def test_labels_keep_stdout_clean(tmp_path: Path, capfd: pytest.CaptureFixture[s
     write_labeled_step(part, {1: ("a", (0.5, 0.5, 0.5))}, tmp_path / "a.step")
     read_face_labels(tmp_path / "a.step")
     assert capfd.readouterr().out == ""
+
+
+def test_located_root_shape_round_trips(tmp_path):
+    """FreeCAD hands over shapes that carry a location; their faces must still take names."""
+    from OCP.gp import gp_Trsf, gp_Vec
+    from OCP.TopLoc import TopLoc_Location
+
+    from ffc_cad.cad.reader import CadPart, face_table, load_part
+
+    samples = Path(__file__).resolve().parents[1] / "samples"
+    part = load_part(samples / "bracket.step")
+    trsf = gp_Trsf()
+    trsf.SetTranslation(gp_Vec(10, -5, 3))
+    moved = CadPart.from_shape(part.shape.Moved(TopLoc_Location(trsf)))
+    out = tmp_path / "moved.step"
+    write_labeled_step(moved, {1: ("ffc:other:d", (0.95, 0.75, 0.2)), 12: ("ffc:boss:b", (0.9, 0.3, 0.2))}, out)
+    attrs = read_face_labels(out)
+    assert {n: a.name for n, a in attrs.items()} == {1: "ffc:other:d", 12: "ffc:boss:b"}
+    before, after = face_table(moved), face_table(load_part(out))
+    assert len(before) == len(after)
+    for a, b in zip(before, after):
+        assert a["surface"] == b["surface"] and abs(a["area_mm2"] - b["area_mm2"]) < 1e-6
+        assert max(abs(u - v) for u, v in zip(a["centre_mm"], b["centre_mm"])) < 1e-6

@@ -148,3 +148,21 @@ def test_pickle_never_loaded(tmp_path: Path, fitted, monkeypatch) -> None:
 def test_unfitted_cannot_be_saved(tmp_path: Path) -> None:
     with pytest.raises(ValueError):
         save_model(FeatureClassifier(), tmp_path / "x.npz")
+
+
+def test_same_model_same_bytes(tmp_path) -> None:
+    """The bundled model is rebuilt reproducibly: saving the same fit twice gives identical files."""
+    import time
+
+    from ffc_cad.descriptors import FeatureDescriptor
+    from ffc_cad.learning.classifier import FeatureClassifier
+
+    rng = np.random.default_rng(0)
+    descs = [FeatureDescriptor(np.arange(20), rng.random((20, 3)), rng.dirichlet(np.ones(375), 20),
+                               rng.dirichlet(np.ones(50)), {}) for _ in range(6)]
+    labels = ["boss", "rib", "other"] * 2
+    a, b = tmp_path / "a.npz", tmp_path / "b.npz"
+    FeatureClassifier(n_words=3).fit(descs, labels).save(a)
+    time.sleep(2.1)  # a zip member time stamp has 2 s resolution
+    FeatureClassifier(n_words=3).fit(descs, labels).save(b)
+    assert a.read_bytes() == b.read_bytes()

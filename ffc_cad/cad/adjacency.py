@@ -25,11 +25,12 @@ from OCP.BRepGProp import BRepGProp
 from OCP.BRepLProp import BRepLProp_SLProps
 from OCP.BRepTools import BRepTools
 from OCP.GProp import GProp_GProps
-from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_REVERSED, TopAbs_SOLID
+from OCP.IntTools import IntTools_FClass2d
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_IN, TopAbs_REVERSED, TopAbs_SOLID
 from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.TopoDS import TopoDS, TopoDS_Face
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as _ShapeMap
-from OCP.gp import gp_Pnt, gp_Vec, gp_Pnt2d
+from OCP.gp import gp_Pnt, gp_Pnt2d, gp_Vec
 
 from ffc_cad.cad.reader import CadPart, surface_type
 
@@ -38,7 +39,8 @@ __all__ = ["CONVEX", "CONCAVE", "SMOOTH", "FaceGraph", "build_face_graph"]
 CONVEX, CONCAVE, SMOOTH = 1, -1, 0
 
 _EDGE_SAMPLES = (0.25, 0.5, 0.75)  #: edge parameters (fractions of the range) where convexity is measured
-_POINTS_PER_EDGE = 5  #: points per edge for face extents (rotation-invariant diameters)
+_POINTS_PER_EDGE = 5
+_GRID = (0.1, 0.3, 0.5, 0.7, 0.9)  #: fractions of a face's parameter box where curvature is sampled  #: points per edge for face extents (rotation-invariant diameters)
 
 
 @dataclass(frozen=True)
@@ -85,21 +87,30 @@ def _outward_normal(face: TopoDS_Face, surf: BRepAdaptor_Surface, u: float, v: f
 
 
 def _face_curvature(face: TopoDS_Face, surf: BRepAdaptor_Surface) -> tuple[float, float]:
-    """Median signed (min, max) principal curvature over a 3x3 grid of the face's parameter box.
+    """Median signed (min, max) principal curvature at grid points of the face's parameter box that lie
+    INSIDE the face (all grid points when none does).
 
-    The median keeps one odd sample (a pole, a point outside a trimmed face) from deciding.
+    Only inside points count because a trimmed face may cover a small part of its surface: the visible
+    top of a B-spline bump is convex while the buried flare of the same surface is concave. The median
+    keeps one odd sample (a pole) from deciding.
     """
     u0, u1, v0, v1 = BRepTools.UVBounds_s(face)
     sign = 1.0 if face.Orientation() == TopAbs_REVERSED else -1.0  # OCCT: convex = negative w.r.t. normal
+    classifier = IntTools_FClass2d(face, 1e-7)
+    samples: list[tuple[float, float, bool]] = []
+    for fu in _GRID:
+        for fv in _GRID:
+            u, v = u0 + fu * (u1 - u0), v0 + fv * (v1 - v0)
+            samples.append((u, v, classifier.Perform(gp_Pnt2d(u, v)) == TopAbs_IN))
+    inside = [(u, v) for u, v, ok in samples if ok] or [(u, v) for u, v, _ in samples]
     kmins, kmaxs = [], []
-    for fu in (0.2, 0.5, 0.8):
-        for fv in (0.2, 0.5, 0.8):
-            props = BRepLProp_SLProps(surf, u0 + fu * (u1 - u0), v0 + fv * (v1 - v0), 2, 1e-9)
-            if not props.IsCurvatureDefined():
-                continue
-            a, b = sign * props.MinCurvature(), sign * props.MaxCurvature()
-            kmins.append(min(a, b))
-            kmaxs.append(max(a, b))
+    for u, v in inside:
+        props = BRepLProp_SLProps(surf, u, v, 2, 1e-9)
+        if not props.IsCurvatureDefined():
+            continue
+        a, b = sign * props.MinCurvature(), sign * props.MaxCurvature()
+        kmins.append(min(a, b))
+        kmaxs.append(max(a, b))
     if not kmins:
         return 0.0, 0.0
     return float(np.median(kmins)), float(np.median(kmaxs))

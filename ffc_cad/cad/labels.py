@@ -98,6 +98,17 @@ def _check_labels(face_labels: Mapping[int, tuple[str, RGB]], part: CadPart, out
             raise InputError(f"label of Face{n} must be (non-empty name, (r, g, b) in 0..1), got {value!r}", out)
 
 
+def _compound_of(shape: TopoDS_Shape) -> TopoDS_Shape:
+    from OCP.BRep import BRep_Builder
+    from OCP.TopoDS import TopoDS_Compound
+
+    comp = TopoDS_Compound()
+    builder = BRep_Builder()
+    builder.MakeCompound(comp)
+    builder.Add(comp, shape)
+    return comp
+
+
 def write_labeled_step(part: CadPart, face_labels: Mapping[int, tuple[str, RGB]], out_path: str | Path) -> None:
     """Write ``part`` as STEP (AP214, mm) with names and colours on the listed faces.
 
@@ -119,7 +130,11 @@ def write_labeled_step(part: CadPart, face_labels: Mapping[int, tuple[str, RGB]]
     doc = _new_doc()
     shapes = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
     colours = XCAFDoc_DocumentTool.ColorTool_s(doc.Main())
-    root = shapes.AddShape(part.shape, False)  # one simple shape, no assembly: keeps the face order
+    # one simple shape, no assembly: keeps the face order. XCAF turns a located shape into an instance
+    # of an unlocated prototype, whose faces are then no sub-shapes of it: wrap it in a compound
+    # (same faces, same MapShapes order) instead. FreeCAD's shapes always carry a location.
+    shape = part.shape if part.shape.Location().IsIdentity() else _compound_of(part.shape)
+    root = shapes.AddShape(shape, False)
     for n in sorted(face_labels):
         name, rgb = face_labels[n]
         label = shapes.AddSubShape(root, part.face(int(n)))

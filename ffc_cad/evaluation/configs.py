@@ -10,12 +10,15 @@ from ffc_cad.evaluation.classifiers import CLASSIFIERS, PAPER_CLASSIFIER
 from ffc_cad.evaluation.crossval import Config
 from ffc_cad.params import Params, ThicknessSign
 
-__all__ = ["N_WORDS_GRID", "TH_WEIGHTS", "th_variant_key", "th_variant_params", "sweep_params", "build_configs"]
+__all__ = ["N_WORDS_GRID", "TH_WEIGHTS", "KNN_GRID_N_WORDS", "KNN_GRID_TH_WEIGHTS", "th_variant_key", "th_variant_params", "sweep_params", "build_configs"]
 
 #: N_w values compared on the same folds (besides the params' N_w).
 N_WORDS_GRID: tuple[int, ...] = (4, 6, 8, 10, 12, 15, 20, 30)
 #: Factors on the TH block of the combined vector compared with k-NN (``FeatureClassifier.th_weight``).
 TH_WEIGHTS: tuple[float, ...] = (0.25, 0.5, 2.0, 4.0, 8.0)
+#: The joint grid of the paper's k-NN (what ``FeatureClassifier(n_words, th_weight)`` can be set to).
+KNN_GRID_N_WORDS: tuple[int, ...] = (6, 8, 10, 12)
+KNN_GRID_TH_WEIGHTS: tuple[float, ...] = (1.0, 1.5, 2.0, 3.0)
 #: Classifiers also run on the N_w and TH variants.
 _VARIANT_CLASSIFIERS: tuple[str, ...] = ("knn", "svm-rbf")
 
@@ -46,8 +49,8 @@ def th_variant_params(params: Params) -> dict[str, Params]:
 def sweep_params(params: Params, vertices_per_keypoint: int) -> Params:
     """Parameters of one Figure-10 column.
 
-    ``min_keypoints`` scales with the density so that the same features (the same minimum vertex
-    count) are accepted at every density (a feature with a single key point has an all-zero TH).
+    ``min_keypoints`` (the floor on a feature's key point count) scales with the density too, so the
+    key point count of every feature, small ones included, falls with the density (never below 1).
 
     Args:
         params: base parameters (the densest column).
@@ -85,6 +88,10 @@ def build_configs(params: Params, th_keys: Sequence[str] = (), n_words_grid: Seq
              for c in ("knn-std", "svm-rbf", "svm-rbf-balanced", "random-forest", "logreg-balanced") if c in classifiers]
     cfgs += [Config(f"combined/{c}/thw{w:g}", "combined", c, nw, group="th_weight", th_weight=w)
              for w in TH_WEIGHTS for c in ("knn",) if c in classifiers]
+    if PAPER_CLASSIFIER in classifiers:  # joint N_w x TH weight grid of the shipped k-NN
+        cfgs += [Config(f"combined/knn/Nw{w}/thw{t:g}", "combined", PAPER_CLASSIFIER, w, group="knn_grid", th_weight=t)
+                 for w in KNN_GRID_N_WORDS for t in KNN_GRID_TH_WEIGHTS if not (w == nw and t == 1.0)
+                 and (w in n_words_grid or w == nw)]
     var_clfs = [c for c in _VARIANT_CLASSIFIERS if c in classifiers]
     cfgs += [Config(f"{k}/{c}/Nw{w}", k, c, w, group="n_words")
              for w in n_words_grid if w != nw for k in ("bof", "combined") for c in var_clfs]

@@ -8,7 +8,6 @@ folder and the parameters.
 from __future__ import annotations
 
 import json
-from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable
 
@@ -220,8 +219,3 @@ def mesh_areas(data: EvalData) -> np.ndarray | None:
         v, t = np.asarray(m.vertices, float), np.asarray(m.triangles, np.int64)
         out.append(0.5 * np.linalg.norm(np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]]), axis=1).sum())
     return np.asarray(out)
-
-
-def with_params(params: Params, **changes: Any) -> Params:
-    """``dataclasses.replace`` for the frozen :class:`Params`."""
-    return replace(params, **changes)

@@ -74,6 +74,11 @@ def render_report_md(report: dict[str, Any]) -> str:
           "each fold learns its codebook from its own training features only.",
           f"- Parameters: " + ", ".join(f"{k}={v}" for k, v in report["params"].items()),
           f"- Classifier of Tables 2 and 10: k-NN, K_N = {report['params']['k_neighbors']}, majority vote (paper).", ""]
+    pc = ds.get("per_class") or {}
+    if pc:
+        L += ["- Size per class: " + "; ".join(
+            f"{c} {fmt(v['mean_keypoints'], 1)} key points" + (f", {fmt(v['mean_area_mm2'], 0)} mm²" if v.get("mean_area_mm2") else "")
+            for c, v in pc.items()) + " (means)", ""]
     skipped = ds.get("skipped") or []
     if skipped:
         L += [f"- **{len(skipped)} feature(s) left out** (could not be described):"]
@@ -113,6 +118,7 @@ def render_report_md(report: dict[str, Any]) -> str:
         for group, title in (("table2", "Paper's configuration"), ("classifiers", "Classifiers"),
                              ("transforms", "Vector transforms (Hellinger: square-rooted histograms)"),
                              ("th_weight", "Weight of the TH block in the combined vector"),
+                             ("knn_grid", "Paper's k-NN: joint N_w x TH weight grid"),
                              ("extensions", "Extension (not the paper's): key point count + principal extents"),
                              ("n_words", "Visual words N_w"), ("th", "Thickness histogram variants")):
             rows = []

@@ -96,6 +96,18 @@ def _goals(report: dict[str, Any]) -> list[dict[str, Any]]:
     return goals
 
 
+def _per_class_sizes(data: EvalData, classes: Sequence[str], area_mm2: np.ndarray | None) -> dict[str, Any]:
+    """Mean key points (and mesh area, when known) per class."""
+    y = np.asarray(data.labels)
+    k = data.n_keypoints.astype(float)
+    out: dict[str, Any] = {}
+    for c in classes:
+        m = y == c
+        out[c] = {"mean_keypoints": float(k[m].mean()),
+                  "mean_area_mm2": None if area_mm2 is None else float(np.asarray(area_mm2)[m].mean())}
+    return out
+
+
 def _min_recall(r: dict[str, Any]) -> float:
     return min((v for v in r["recall"].values() if v is not None), default=0.0)
 
@@ -153,8 +165,9 @@ def _figures(report_dir: Path, report: dict[str, Any], data: EvalData, cv: CVOut
     if bof is not None and hasattr(bof, "assign"):
         test = cv.folds[0].test
         picks: list[int] = []
-        for c in report["classes"]:
-            picks += [int(i) for i in test if data.labels[i] == c][:1]
+        for c in report["classes"]:  # per class the held-out feature with the most key points
+            members = [int(i) for i in test if data.labels[i] == c]
+            picks += sorted(members, key=lambda i: -len(data.pfh[i]))[:1]
         picks = picks[:4]
         words = [np.asarray(bof.assign(data.pfh[i])) for i in picks]
         plot_visual_words([data.keypoint_xyz[i] for i in picks], words,
@@ -182,6 +195,7 @@ def evaluate_data(
     progress: bool = True,
     dataset_label: str = "",
     shipped: bool = True,
+    notes: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Cross-validate already described features and write the report folder.
 
@@ -202,6 +216,7 @@ def evaluate_data(
         progress: show a progress bar when stderr is a terminal.
         dataset_label: folder named in the report.
         shipped: also evaluate ``ffc_cad.learning.classifier.FeatureClassifier`` when importable.
+        notes: extra entries stored in the report (e.g. why the TH variants are missing).
 
     Returns:
         The report dict (as written to report.json), with a one-paragraph ``summary``.
@@ -234,7 +249,8 @@ def evaluate_data(
             "schema": SCHEMA,
             "dataset": {"path": dataset_label, "n_features": len(data), "class_counts": counts,
                         "mean_keypoints": float(np.mean(data.n_keypoints)),
-                        "skipped": list(data.extra.get("skipped", []))},
+                        "skipped": list(data.extra.get("skipped", [])),
+                        "per_class": _per_class_sizes(data, classes, area_mm2)},
             "folds": folds, "seed": seed, "params": params.to_dict(), "classes": classes,
             "th_default_variant": th_variant_key(params.th_sign, params.th_max_mm),
             "fold_test_ids": [[data.ids[i] for i in f.test] for f in splits],
@@ -258,6 +274,7 @@ def evaluate_data(
                            seed=params.seed, area_mm2=area_mm2, bof_factory=bof_factory or single_init_bof_factory,
                            tick=bar)
             report["sweep"] = sw.to_dict()
+        report.update(notes or {})
         report["goals"] = _goals(report)
         report["elapsed_s"] = time.perf_counter() - t_start
         report = _json_safe(report)
@@ -322,6 +339,10 @@ def run_evaluation(
     if cache_dir is None and os.environ.get("FFC_EVAL_CACHE"):
         cache_dir = Path(os.environ["FFC_EVAL_CACHE"])
     maps = find_feature_maps(dataset_dir)  # InputError on a missing or empty folder
+    from ffc_cad.featuremap import load_feature_map
+
+    declared = [f.label for m in maps for f in load_feature_map(m).features if f.label is not None]
+    check_class_counts(declared, folds, dataset_dir)  # fail before any tessellation
     with threadpool_limits(limits=1):
         with ProgressBar(len(maps), "describing features", enabled=None if progress else False) as bar:
             data = load_eval_data(dataset_dir, params, tick=bar, cache_dir=cache_dir)
@@ -349,7 +370,6 @@ def run_evaluation(
         report = evaluate_data(data, folds=folds, seed=seed, report_dir=report_dir, params=params,
                                th_variants=th_variants, describe_at=describe_at, area_mm2=mesh_areas(data),
                                progress=progress, dataset_label=str(dataset_dir), n_words_grid=n_words_grid,
-                               classifiers=classifiers)
-    if th_error:
-        report["th_variants_error"] = th_error
+                               classifiers=classifiers,
+                               notes={"th_variants_error": th_error} if th_error else None)
     return report

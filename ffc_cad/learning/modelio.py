@@ -84,9 +84,17 @@ def save_model(clf: FeatureClassifier, path: str | Path) -> None:
     text = json.dumps(meta, indent=1, sort_keys=True)
     with atomic_output(Path(path)) as tmp:
         with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as zf:
-            zf.writestr("model.json", text)
+            zf.writestr(_member("model.json"), text)
             for name, arr in arrays.items():
-                zf.writestr(f"{name}.npy", _npy_bytes(arr))
+                zf.writestr(_member(f"{name}.npy"), _npy_bytes(arr))
+
+
+def _member(name: str) -> zipfile.ZipInfo:
+    # a fixed timestamp: the same model gives the same bytes (the bundled model is rebuilt reproducibly)
+    info = zipfile.ZipInfo(name, date_time=(1980, 1, 1, 0, 0, 0))
+    info.compress_type = zipfile.ZIP_DEFLATED
+    info.external_attr = 0o644 << 16
+    return info
 
 
 def _read_array(zf: zipfile.ZipFile, name: str, path: Path) -> np.ndarray:

@@ -163,7 +163,10 @@ class _Layout:
                     best_uv, space = cand, room
             uv = best_uv
             embed = _embed(surface)
-            if surface.curvature_radius is not None:
+            curved = surface.curvature_radius is not None
+            # on a cylinder, long features mostly run along the axis (v), where the surface is straight
+            along_axis = curved and kind.value.startswith("rib") and rng.random() < 0.7
+            if curved and not along_axis:
                 space = min(space, math.sqrt(2 * surface.curvature_radius * 0.6 * embed))
             if space < 4.0:
                 continue
@@ -171,7 +174,14 @@ class _Layout:
             spec = _build(kind, rng, site)
             if spec is None:
                 continue
-            theta = float(rng.uniform(0, 2 * math.pi))
+            if along_axis:
+                theta = float(rng.choice([0.5, 1.5]) * math.pi + rng.uniform(-0.12, 0.12))
+            else:
+                theta = float(rng.uniform(0, 2 * math.pi))
+            if curved:  # the buried bottom must stay under the surface across the curved direction
+                lateral = spec.half_length * abs(math.cos(theta)) + spec.radius
+                if lateral * lateral / (2 * surface.curvature_radius) > 0.6 * embed:
+                    continue
             d = np.array([math.cos(theta), math.sin(theta)]) * spec.half_length
             cap = Capsule(tuple(uv - d), tuple(uv + d), spec.radius)
             if min(surface.inner_distance(np.array(cap.p)), surface.inner_distance(np.array(cap.q))) < cap.radius + MARGIN:

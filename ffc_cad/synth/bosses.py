@@ -7,7 +7,7 @@ import math
 import build123d as bd
 import numpy as np
 
-from ffc_cad.synth.shapes import SiteInfo, draft_ok, feature_size, kernel_safe, prism, top_edges, try_chamfer, try_fillet
+from ffc_cad.synth.shapes import SiteInfo, chamfer_top, draft_ok, feature_size, kernel_safe, prism, top_edges, try_fillet
 from ffc_cad.synth.types import FeatureKind, FeatureSpec
 
 __all__ = ["build_boss", "BOSS_KINDS"]
@@ -82,7 +82,7 @@ def build_boss(kind: FeatureKind, rng: np.random.Generator, site: SiteInfo) -> F
         if top == "fillet":
             solid, used = try_fillet(solid, edges, size)
         else:
-            solid, used = try_chamfer(solid, edges, size)
+            solid, used = chamfer_top(solid, h, size, float(rng.uniform(30.0, 60.0)))
     through = None
     if hole == "blind":
         depth = max(2.0, h * float(rng.uniform(0.3, 0.9)))

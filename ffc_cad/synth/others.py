@@ -8,7 +8,17 @@ import math
 import build123d as bd
 import numpy as np
 
-from ffc_cad.synth.shapes import SiteInfo, draft_ok, feature_size, kernel_safe, prism, top_edges, try_chamfer, try_fillet
+from ffc_cad.synth.shapes import (
+    SiteInfo,
+    chamfer_top,
+    draft_ok,
+    feature_size,
+    kernel_safe,
+    prism,
+    top_edges,
+    try_chamfer,
+    try_fillet,
+)
 from ffc_cad.synth.types import FeatureKind, FeatureSpec
 
 __all__ = ["build_other", "OTHER_KINDS"]
@@ -174,7 +184,8 @@ def _prism(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
             length = h + site.thickness + 6.0
             through = bd.Pos(0, 0, h + 1.0 - length) * bd.Cylinder(rh, length, align=_UP)
     if rng.random() < 0.4:
-        solid, _ = try_chamfer(solid, top_edges(solid, 0.9, h - 1e-3), min(2.0, 0.2 * ri + 0.2))
+        solid, _ = chamfer_top(solid, h, min(2.0, 0.2 * ri + 0.2)) if hole != "blind" else try_chamfer(
+            solid, top_edges(solid, 0.9, h - 1e-3), min(2.0, 0.2 * ri + 0.2))
     return FeatureSpec(FeatureKind.OTHER_PRISM, solid, 0.0, r + grow + bf, bf, through,
                        {"radius": r, "sides": sides, "height": h, "draft_deg": draft, "hole": hole, "base_fillet": bf})
 

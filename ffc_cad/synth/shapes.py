@@ -10,7 +10,7 @@ from typing import Any, Callable, TypeVar
 import build123d as bd
 import numpy as np
 
-__all__ = ["kernel_safe", "SiteInfo", "prism", "loguniform", "feature_size", "try_fillet", "try_chamfer", "top_edges", "cut_slope", "draft_ok"]
+__all__ = ["kernel_safe", "SiteInfo", "prism", "loguniform", "feature_size", "try_fillet", "try_chamfer", "chamfer_top", "top_edges", "cut_slope", "draft_ok"]
 
 
 @dataclass(frozen=True)
@@ -140,6 +140,29 @@ def try_chamfer(solid: bd.Part, edges: list[bd.Edge], size: float) -> tuple[bd.P
         except Exception:  # noqa: BLE001
             pass
         s *= 0.5
+    return solid, 0.0
+
+
+def chamfer_top(solid: bd.Part, z_top: float, size: float, angle_deg: float = 45.0) -> tuple[bd.Part, float]:
+    """Chamfer the rim of a flat top at ``z = z_top`` by rebuilding the last ``size`` mm as a drafted cap
+    (OCCT's chamfer rejects edges between a drafted wall and a plane). Returns (solid, size used).
+    """
+    c = size
+    for _ in range(2):
+        if c < 0.2:
+            break
+        try:
+            keep_below = bd.Pos(0, 0, z_top - c) * bd.Box(
+                4000, 4000, 4000, align=(bd.Align.CENTER, bd.Align.CENTER, bd.Align.MIN))
+            body = solid - keep_below
+            top = max(body.faces(), key=lambda f: f.center().Z)
+            cap = bd.extrude(top, c, taper=angle_deg)
+            out = body + cap
+            if out.is_valid and len(out.solids()) == 1 and out.bounding_box().max.Z > z_top - 1e-3:
+                return out, c
+        except Exception:  # noqa: BLE001
+            pass
+        c *= 0.5
     return solid, 0.0
 
 
