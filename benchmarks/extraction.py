@@ -14,7 +14,6 @@ Real parts (no ground truth) get counts, sizes and timings; they are skipped whe
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from collections import Counter

@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 from OCP.BRepCheck import BRepCheck_Analyzer
 
+from ffc_cad.cad.reader import load_part
 from ffc_cad.errors import InputError, OutputError
-from ffc_cad.featuremap import load_feature_map, save_feature_map, Feature
+from ffc_cad.featuremap import Feature, load_feature_map, save_feature_map
 from ffc_cad.synth import Family, FeatureKind, Label, generate_dataset
 from ffc_cad.synth import dataset as ds
 from ffc_cad.synth.bosses import BOSS_KINDS, build_boss
@@ -21,6 +22,7 @@ from ffc_cad.synth.others import OTHER_KINDS, build_other
 from ffc_cad.synth.ribs import RIB_KINDS, build_gusset, build_rib
 from ffc_cad.synth.shapes import SiteInfo
 from ffc_cad.synth.types import KIND_LABEL
+from ffc_cad.synth.worker import Worker
 
 
 def _envelopes(out: Path, seed: int) -> list[tuple[dict, dict[str, Envelope]]]:
@@ -91,6 +93,8 @@ def test_written_files_and_summary(small_set: tuple[Path, int, ds.DatasetSummary
     for rec in summary.records:
         fmap = load_feature_map(out / rec.features)
         assert fmap.part == rec.step and fmap.part_path().is_file()
+        fmap.validate_faces(load_part(fmap.part_path()).n_faces)
+        assert set(rec.params) == {f.id for f in fmap.features}
         assert fmap.labelled and {f.label for f in fmap.features} <= {"boss", "rib", "other"}
         total += len(fmap.features)
         fams.add(rec.family)
@@ -113,8 +117,6 @@ def test_geometric_check_catches_a_wrong_label(small_set: tuple[Path, int, ds.Da
     rec, envs = _envelopes(out, seed)[1]
     fmap = load_feature_map(out / rec["features"])
     used = {n for f in fmap.features for n in f.faces}
-    from ffc_cad.cad.reader import load_part
-
     n_faces = load_part(out / rec["step"]).n_faces
     base_face = next(n for n in range(1, n_faces + 1) if n not in used)
     f0 = fmap.features[0]
@@ -192,3 +194,14 @@ def test_unwritable_output(tmp_path: Path) -> None:
                 generate_dataset(ro, 1, 1)
         finally:
             ro.chmod(0o700)
+
+
+def test_worker_reports_failures_and_keeps_serving(tmp_path: Path) -> None:
+    worker = Worker()
+    try:
+        status, info = worker.run(Family.PLATE, 1, 0, 0, None, False, tmp_path / "missing" / "dir", "part_0001")
+        assert status in ("failed", "output-error") and info["error"]
+        status, info = worker.run(Family.PLATE, 1, 0, 0, None, False, tmp_path, "part_0001")
+        assert status == "ok" and (tmp_path / "part_0001.step").is_file()
+    finally:
+        worker.close()

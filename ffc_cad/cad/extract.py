@@ -262,7 +262,7 @@ def extract_with_detail(part: CadPart, *, min_size_mm: float = 3.0, max_size_mm:
         max_size_mm: largest feature extent kept; wider regions count as base body.
         smooth_deg: normals closer than this make an edge SMOOTH (tangent).
         blend_min_curvature: 1/mm; a face is blend-like only when more concave than this.
-        graph: a face graph already built for ``part`` (built when None).
+        graph: a face graph already built for ``part`` (built when None; ``smooth_deg`` then has no effect).
 
     Returns:
         the :class:`ExtractionDetail`.

@@ -64,6 +64,7 @@ class PartRecord:
     attempt: int = 0
     requested: list[str] | None = None
     kinds: dict[str, str] = field(default_factory=dict)
+    params: dict[str, dict[str, object]] = field(default_factory=dict)
 
 
 @dataclass
@@ -166,7 +167,12 @@ def make_part(family: Family | str, seed: int, index: int, labels: Sequence[Labe
 
 def _attempt(family: Family, seed: int, index: int, attempt: int, want: list[Label] | None, must_fit: bool,
              out: Path, stem: str) -> tuple[str, dict[str, object]]:
-    """One build-and-write attempt. Returns ("ok", info), ("missing", {}) or ("failed", {"error": ...})."""
+    """One build-and-write attempt.
+
+    Returns:
+        ("ok", info), ("missing", {}) when ``must_fit`` and a request did not fit, ("failed", {"error"})
+        after a kernel failure (retry), or ("output-error", {"error"}) when the file cannot be written.
+    """
     try:
         built = build_part(family, part_rng(seed, index, attempt), want)
     except HistoryError as exc:
@@ -177,7 +183,10 @@ def _attempt(family: Family, seed: int, index: int, attempt: int, want: list[Lab
         got = _write_part(built, out, stem)
     except ValueError as exc:
         return "failed", {"error": str(exc)}
-    return "ok", {"labels": got, "missing": list(built.params["missing"]), "kinds": _kinds(built)}
+    except OutputError as exc:
+        return "output-error", {"error": str(exc)}
+    return "ok", {"labels": got, "missing": list(built.params["missing"]), "kinds": _kinds(built),
+                  "params": _params(built)}
 
 
 def _build_and_write(worker: "Worker | None", family: Family, seed: int, index: int, want: list[Label] | None,
@@ -200,6 +209,8 @@ def _build_and_write(worker: "Worker | None", family: Family, seed: int, index: 
         if status == "ok":
             info["attempt"] = attempt
             return info
+        if status == "output-error":
+            raise OutputError(str(info.get("error")))
         if status == "failed":
             errors.append(str(info.get("error")))
     raise RuntimeError(f"part {index + 1} ({family.value}) failed {attempts} times: {'; '.join(errors[-3:])}")
@@ -213,6 +224,27 @@ def _kinds(built: BuiltPart) -> dict[str, str]:
         spec = built.features[k - 1].spec
         seen[spec.label.value] += 1
         out[f"{spec.label.value}-{seen[spec.label.value]}"] = spec.kind.value
+    return out
+
+
+def _params(built: BuiltPart) -> dict[str, dict[str, object]]:
+    """Feature id -> its sampled parameters (surface, sizes, draft, hole, fillets actually applied)."""
+    seen: Counter[str] = Counter()
+    out: dict[str, dict[str, object]] = {}
+    for k in sorted(built.feature_faces()):
+        pf = built.features[k - 1]
+        seen[pf.spec.label.value] += 1
+        clean: dict[str, object] = {"surface": pf.surface}
+        for key, v in pf.spec.params.items():
+            if isinstance(v, (bool, np.bool_)):
+                clean[key] = bool(v)
+            elif isinstance(v, (int, np.integer)):
+                clean[key] = int(v)
+            elif isinstance(v, (float, np.floating)):
+                clean[key] = round(float(v), 4)
+            else:
+                clean[key] = str(v)
+        out[f"{pf.spec.label.value}-{seen[pf.spec.label.value]}"] = clean
     return out
 
 
@@ -306,7 +338,7 @@ def _generate_parts(plan: list[tuple[Family, list[Label] | None]], worker: "Work
         totals.update(got)
         records.append(PartRecord(f"{stem}.step", f"{stem}.features.json", fam.value, got, time.perf_counter() - t0,
                                   int(info["attempt"]), None if want is None else [w.value for w in want],
-                                  dict(info["kinds"])))  # type: ignore[arg-type]
+                                  dict(info["kinds"]), dict(info.get("params", {}))))  # type: ignore[arg-type]
         shown = gallery_parts.setdefault(fam, [])
         if len(shown) < 2:
             shown.append((out / f"{stem}.step", out / f"{stem}.features.json", f"{stem} ({fam.value})"))
