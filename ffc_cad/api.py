@@ -273,6 +273,8 @@ def train(
     clf = FeatureClassifier(
         n_words=params.n_words,
         k_neighbors=params.k_neighbors,
+        th_weight=params.th_weight,
+        shape_weight=params.shape_weight,
         random_state=params.seed,
         params=params.to_dict(),
     )

@@ -98,6 +98,8 @@ def cmd_train(args: argparse.Namespace) -> int:
             "k_neighbors": args.k,
             "th_sign": args.th_sign,
             "th_max_mm": args.th_max_mm,
+            "th_weight": args.th_weight,
+            "shape_weight": args.shape_weight,
             "target_edge_mm": args.edge_mm,
         }
     )
@@ -253,6 +255,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--th-sign", choices=[s.value for s in ThicknessSign], default=d.th_sign.value,
                    help="thickness histogram pairs (default %(default)s)")
     p.add_argument("--th-max-mm", type=float, default=d.th_max_mm, help="thickness range (default %(default)s mm)")
+    p.add_argument("--th-weight", type=float, default=d.th_weight,
+                   help="weight of the TH block in the combined vector (default %(default)s)")
+    p.add_argument("--shape-weight", type=float, default=d.shape_weight,
+                   help="weight of the orientation-and-proportion block; 0 = the paper's vector (default %(default)s)")
     p.add_argument("--edge-mm", type=float, default=d.target_edge_mm, help="mesh edge length (default %(default)s mm)")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: CPU count)")
     p.set_defaults(func=cmd_train)

@@ -63,6 +63,9 @@ class Params:
         pfh_euclidean_fallback: use the plain Euclidean ball where the mesh is cracked around a key point.
         local_descriptor: "pfh" (the paper's) or "fpfh" (its future work: PCL-weighted FPFH on the
             same 375 bins); stored in ``FeatureDescriptor.pfh`` either way.
+        orient_bins: bins of the orientation histogram of the proportion descriptor (an extension).
+        th_weight: factor on the TH block of the combined vector.
+        shape_weight: factor on the orientation-and-proportion block (0: the paper's [BoF | TH]).
     """
 
     target_edge_mm: float = 0.5
@@ -85,6 +88,9 @@ class Params:
     kmeans_polish_iter: int = 1
     pfh_euclidean_fallback: bool = True
     local_descriptor: str = "pfh"
+    orient_bins: int = 9
+    th_weight: float = 1.0
+    shape_weight: float = 0.0
 
     @property
     def pfh_dim(self) -> int:

@@ -45,6 +45,12 @@ def small_set(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, int, ds.D
     return out, seed, summary
 
 
+@pytest.fixture(scope="module")
+def small_set_envelopes(small_set: tuple[Path, int, ds.DatasetSummary]) -> list[tuple[dict, dict[str, Envelope]]]:
+    out, seed, _ = small_set
+    return _envelopes(out, seed)
+
+
 @pytest.mark.parametrize("kind", BOSS_KINDS + RIB_KINDS + OTHER_KINDS)
 def test_every_feature_kind_builds(kind: FeatureKind) -> None:
     built = 0
@@ -104,17 +110,19 @@ def test_written_files_and_summary(small_set: tuple[Path, int, ds.DatasetSummary
     assert summary.gallery and Path(summary.gallery).stat().st_size > 10_000
 
 
-def test_labels_pass_the_geometric_check(small_set: tuple[Path, int, ds.DatasetSummary]) -> None:
-    out, seed, _ = small_set
-    for rec, envs in _envelopes(out, seed):
+def test_labels_pass_the_geometric_check(small_set: tuple[Path, int, ds.DatasetSummary],
+                                        small_set_envelopes: list[tuple[dict, dict[str, Envelope]]]) -> None:
+    out, _, _ = small_set
+    for rec, envs in small_set_envelopes:
         problems = check_labels(out / rec["step"], out / rec["features"], envs)
         assert problems == [], (rec["step"], rec["kinds"], problems)
 
 
-def test_geometric_check_catches_a_wrong_label(small_set: tuple[Path, int, ds.DatasetSummary], tmp_path: Path
-                                               ) -> None:
-    out, seed, _ = small_set
-    rec, envs = _envelopes(out, seed)[1]
+def test_geometric_check_catches_a_wrong_label(small_set: tuple[Path, int, ds.DatasetSummary],
+                                               small_set_envelopes: list[tuple[dict, dict[str, Envelope]]],
+                                               tmp_path: Path) -> None:
+    out, _, _ = small_set
+    rec, envs = small_set_envelopes[1]
     fmap = load_feature_map(out / rec["features"])
     used = {n for f in fmap.features for n in f.faces}
     n_faces = load_part(out / rec["step"]).n_faces

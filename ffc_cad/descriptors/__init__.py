@@ -13,12 +13,13 @@ import numpy as np
 from ffc_cad.descriptors.fpfh import fpfh_descriptors
 from ffc_cad.descriptors.keypoints import n_keypoints_for, sample_keypoints
 from ffc_cad.descriptors.pfh import pfh_descriptors
+from ffc_cad.descriptors.proportions import proportion_descriptor
 from ffc_cad.descriptors.thickness import thickness_histogram
 from ffc_cad.mesh.surface import SurfaceMesh
 from ffc_cad.params import Params
 
 __all__ = ["FeatureDescriptor", "describe", "n_keypoints_for", "sample_keypoints", "pfh_descriptors",
-           "fpfh_descriptors", "thickness_histogram"]
+           "fpfh_descriptors", "thickness_histogram", "proportion_descriptor"]
 
 
 @dataclass
@@ -32,6 +33,9 @@ class FeatureDescriptor:
             ``params.local_descriptor == "fpfh"``.
         th: (N_th,) float64 thickness histogram (sums to 1, or zeros).
         timings: seconds per stage: "keypoints", "pfh", "th".
+        keypoint_normals: (k, 3) float64 outward normals at the key points.
+        shape: (n_orient + 3,) float64 orientation histogram and proportions
+            (:mod:`ffc_cad.descriptors.proportions`); None when not computed.
     """
 
     keypoints: np.ndarray
@@ -39,6 +43,8 @@ class FeatureDescriptor:
     pfh: np.ndarray
     th: np.ndarray
     timings: dict[str, float] = field(default_factory=dict)
+    keypoint_normals: np.ndarray | None = None
+    shape: np.ndarray | None = None
 
 
 def describe(mesh: SurfaceMesh, params: Params) -> FeatureDescriptor:
@@ -77,5 +83,10 @@ def describe(mesh: SurfaceMesh, params: Params) -> FeatureDescriptor:
     th = thickness_histogram(mesh.vertices[kp], mesh.normals[kp], bins=params.th_bins,
                              max_mm=params.th_max_mm, sign=params.th_sign)
     t3 = time.perf_counter()
-    return FeatureDescriptor(keypoints=kp, keypoint_xyz=np.asarray(mesh.vertices, np.float64)[kp], pfh=pfh,
-                             th=th, timings={"keypoints": t1 - t0, "pfh": t2 - t1, "th": t3 - t2})
+    kp_xyz = np.asarray(mesh.vertices, np.float64)[kp]
+    kp_n = np.asarray(mesh.normals, np.float64)[kp]
+    shape = proportion_descriptor(kp_xyz, kp_n, n_orient=params.orient_bins)
+    t4 = time.perf_counter()
+    return FeatureDescriptor(keypoints=kp, keypoint_xyz=kp_xyz, pfh=pfh, th=th,
+                             timings={"keypoints": t1 - t0, "pfh": t2 - t1, "th": t3 - t2, "shape": t4 - t3},
+                             keypoint_normals=kp_n, shape=shape)

@@ -113,7 +113,8 @@ def render_report_md(report: dict[str, Any]) -> str:
     comp = report.get("comparison", [])
     if comp:
         L += ["## Beyond the paper: classifiers, N_w and TH variants on the same folds", "",
-              "Accuracy = mean ± std over folds; recall = pooled over folds.", ""]
+              "Accuracy = mean ± std over folds; recall = pooled over folds. Picking the best of many "
+              "configurations on the same folds is optimistic: confirm a choice on another fold seed or dataset.", ""]
         classes = report["classes"]
         for group, title in (("table2", "Paper's configuration"), ("classifiers", "Classifiers"),
                              ("transforms", "Vector transforms (Hellinger: square-rooted histograms)"),

@@ -19,7 +19,7 @@ __all__ = ["FeatureClassifier"]
 
 
 class FeatureClassifier(ClassifierMixin, BaseEstimator):
-    """k-NN over combined feature vectors ``[bof_weight * b_BF | th_weight * b_TH]``.
+    """k-NN over combined feature vectors ``[bof_weight * b_BF | th_weight * b_TH | shape_weight * b_SH]``.
 
     Classes are whatever label strings training brings (sorted in ``classes_``); a new class needs
     only labelled examples, no code change.
@@ -33,6 +33,9 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
         k_neighbors: K_N of the vote (capped at the training set size).
         th_weight: factor on the TH part of the combined vector (0: BoF only).
         bof_weight: factor on the BoF part (0: TH only).
+        shape_weight: factor on the orientation-and-proportion block
+            (:mod:`ffc_cad.descriptors.proportions`, an extension beyond the paper); 0 leaves it out
+            (the paper's vector).
         random_state: seed of the codebook k-means.
         n_init: codebook k-means restarts.
         params: descriptor parameters (``Params.to_dict()``) carried into the model file.
@@ -47,7 +50,8 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
     """
 
     def __init__(self, n_words: int = 10, k_neighbors: int = 3, th_weight: float = 1.0, bof_weight: float = 1.0,
-                 random_state: int = 0, n_init: int = 2, params: dict | None = None) -> None:
+                 random_state: int = 0, n_init: int = 2, params: dict | None = None,
+                 shape_weight: float = 0.0) -> None:
         self.n_words = n_words
         self.k_neighbors = k_neighbors
         self.th_weight = th_weight
@@ -55,6 +59,7 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
         self.random_state = random_state
         self.n_init = n_init
         self.params = params
+        self.shape_weight = shape_weight
 
     # -- descriptor level ------------------------------------------------------------------------
     def fit(self, descriptors: Sequence["FeatureDescriptor"], labels: Sequence[str],
@@ -91,16 +96,38 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
             descriptors: list of :class:`FeatureDescriptor`.
 
         Returns:
-            (n, n_words + n_th) float64 ``[bof_weight * BoF | th_weight * TH]``.
+            (n, n_words + n_th [+ n_shape]) float64 ``[bof_weight * BoF | th_weight * TH | shape_weight * SH]``.
+
+        Raises:
+            ValueError: ``shape_weight`` is set but a descriptor has no ``shape`` block.
         """
         check_is_fitted(self, "bof_")
         bof = self.bof_.transform([d.pfh for d in descriptors])
         th = np.vstack([np.asarray(d.th, dtype=np.float64) for d in descriptors])
-        return self.combine(bof, th)
+        shape = None
+        if self.shape_weight:
+            if any(getattr(d, "shape", None) is None for d in descriptors):
+                raise ValueError("shape_weight is set but a descriptor has no shape block")
+            shape = np.vstack([np.asarray(d.shape, dtype=np.float64) for d in descriptors])
+        return self.combine(bof, th, shape)
 
-    def combine(self, bof: np.ndarray, th: np.ndarray) -> np.ndarray:
-        """``[bof_weight * bof | th_weight * th]``: (n, n_words) and (n, n_th) -> (n, n_words + n_th)."""
-        return np.hstack([self.bof_weight * np.asarray(bof, np.float64), self.th_weight * np.asarray(th, np.float64)])
+    def combine(self, bof: np.ndarray, th: np.ndarray, shape: np.ndarray | None = None) -> np.ndarray:
+        """``[bof_weight * bof | th_weight * th | shape_weight * shape]``.
+
+        Args:
+            bof: (n, n_words) word histograms.
+            th: (n, n_th) thickness histograms.
+            shape: (n, n_shape) proportion blocks; used only when ``shape_weight`` is not 0.
+
+        Returns:
+            (n, d) float64 combined vectors.
+        """
+        blocks = [self.bof_weight * np.asarray(bof, np.float64), self.th_weight * np.asarray(th, np.float64)]
+        if self.shape_weight:
+            if shape is None:
+                raise ValueError("shape_weight is set: the shape block is needed")
+            blocks.append(self.shape_weight * np.asarray(shape, np.float64))
+        return np.hstack(blocks)
 
     def predict(self, descriptors: Sequence["FeatureDescriptor"]) -> np.ndarray:
         """Class label of each feature: (n,) str array."""

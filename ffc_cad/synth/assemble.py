@@ -182,13 +182,23 @@ class _Layout:
                 lateral = spec.half_length * abs(math.cos(theta)) + spec.radius
                 if lateral * lateral / (2 * surface.curvature_radius) > 0.6 * embed:
                     continue
+            frame = surface.frame_at(float(uv[0]), float(uv[1])).rotated(theta)
+            radius = spec.radius
+            if not curved and spec.half_length == 0.0 and rng.random() < 0.3:
+                # lean the feature a little off the normal (pull direction not normal to the surface);
+                # the low side of the foot must stay buried, and the lean widens the footprint
+                tilt = float(rng.uniform(2.0, 15.0)) * math.pi / 180.0
+                tilt = min(tilt, math.atan(0.5 * embed / max(spec.radius, 1e-6)))
+                top = float(spec.solid.bounding_box().max.Z)
+                frame = frame.tilted(tilt, float(rng.uniform(0, 2 * math.pi)))
+                radius = spec.radius / math.cos(tilt) + top * math.sin(tilt)
+                spec.params["tilt_deg"] = math.degrees(tilt)
             d = np.array([math.cos(theta), math.sin(theta)]) * spec.half_length
-            cap = Capsule(tuple(uv - d), tuple(uv + d), spec.radius)
+            cap = Capsule(tuple(uv - d), tuple(uv + d), radius)
             if min(surface.inner_distance(np.array(cap.p)), surface.inner_distance(np.array(cap.q))) < cap.radius + MARGIN:
                 continue
             if any(cap.distance(o) < GAP for o in self.obstacles[surface.name]):
                 continue
-            frame = surface.frame_at(float(uv[0]), float(uv[1])).rotated(theta)
             self._add(spec, surface.name, frame, {surface.name: cap})
             return True
         return False

@@ -19,6 +19,12 @@ __all__ = ["Surface", "Base", "Frame", "make_base"]
 Vec = np.ndarray
 
 
+def _rotate(v: Vec, axis: Vec, angle: float) -> Vec:
+    """Rodrigues rotation of ``v`` about the unit ``axis``."""
+    k = axis / np.linalg.norm(axis)
+    return v * math.cos(angle) + np.cross(k, v) * math.sin(angle) + k * float(k @ v) * (1 - math.cos(angle))
+
+
 @dataclass(frozen=True)
 class Frame:
     """A point on a base surface: ``origin``, tangent ``x_dir`` (along u) and outward normal ``z_dir``."""
@@ -31,6 +37,12 @@ class Frame:
         """The same point with the tangent turned by ``angle`` (radians) about the normal."""
         y = np.cross(self.z_dir, self.x_dir)
         return Frame(self.origin, math.cos(angle) * self.x_dir + math.sin(angle) * y, self.z_dir)
+
+    def tilted(self, tilt: float, azimuth: float) -> "Frame":
+        """The frame leaned by ``tilt`` (radians) towards the in-plane direction at ``azimuth``."""
+        y = np.cross(self.z_dir, self.x_dir)
+        axis = -math.sin(azimuth) * self.x_dir + math.cos(azimuth) * y  # perpendicular to the lean
+        return Frame(self.origin, _rotate(self.x_dir, axis, tilt), _rotate(self.z_dir, axis, tilt))
 
     def plane(self) -> bd.Plane:
         return bd.Plane(origin=tuple(self.origin), x_dir=tuple(self.x_dir), z_dir=tuple(self.z_dir))

@@ -123,7 +123,12 @@ def build_rib(kind: FeatureKind, rng: np.random.Generator, site: SiteInfo) -> Fe
     top_w = 2 * wmin - 2 * (h + site.embed) * math.tan(math.radians(draft))
     if rng.random() < 0.55 and top_w > 1.0:
         r = top_w * float(rng.uniform(0.25, 0.48))
-        solid, used = try_fillet(solid, top_edges(solid, 0.3, 0.5 * min(h, h_end)), r)
+        # OCCT is slow (seconds) and mostly fails on drafted spline ridges: two tries, undrafted only
+        spline = kind is FeatureKind.RIB_SPLINE
+        if not (spline and draft > 0):
+            solid, used = try_fillet(solid, top_edges(solid, 0.3, 0.5 * min(h, h_end)), r, 2 if spline else 3)
+        else:
+            used = 0.0
         ridge = "round" if used > 0 else "flat"
     if not solid.is_valid or len(solid.solids()) != 1:
         return None

@@ -111,10 +111,10 @@ def top_edges(solid: bd.Shape, min_normal_z: float = 0.5, min_z: float = 1e-3) -
     return uniq
 
 
-def try_fillet(solid: bd.Part, edges: list[bd.Edge], radius: float) -> tuple[bd.Part, float]:
-    """Fillet ``edges`` by ``radius``, halving it up to twice on failure; return (solid, radius used)."""
+def try_fillet(solid: bd.Part, edges: list[bd.Edge], radius: float, tries: int = 3) -> tuple[bd.Part, float]:
+    """Fillet ``edges`` by ``radius``, halving it on failure (``tries`` in all); return (solid, radius used)."""
     r = radius
-    for _ in range(3):
+    for _ in range(tries):
         if r < 0.2 or not edges:
             break
         try:

@@ -19,7 +19,7 @@ from OCP.TCollection import TCollection_HAsciiString
 from OCP.TopoDS import TopoDS_Face, TopoDS_Shape
 
 from ffc_cad.cad.reader import load_part, map_faces
-from ffc_cad.errors import OutputError
+from ffc_cad.errors import InputError, OutputError
 
 __all__ = ["write_step", "face_signature", "match_faces", "quiet_stdout"]
 
@@ -91,10 +91,14 @@ def match_faces(memory: TopoDS_Shape, step_path: Path) -> tuple[list[int], objec
         (``index[i]`` = 0-based in-memory face index of ``Face{i+1}``, the re-read ``CadPart``).
 
     Raises:
-        ValueError: the faces do not pair up one-to-one by centroid and area.
+        ValueError: the file does not re-read as a solid, or the faces do not pair up one-to-one by
+            centroid and area.
     """
-    with quiet_stdout():
-        part = load_part(step_path)
+    try:
+        with quiet_stdout():
+            part = load_part(step_path)
+    except InputError as exc:  # e.g. the re-read file holds no solid: the caller retries the part
+        raise ValueError(f"the written STEP does not re-read: {exc}") from None
     mem = np.array([face_signature(f) for f in map_faces(memory)])
     got = np.array([face_signature(f) for f in part.faces])
     if len(mem) != len(got):

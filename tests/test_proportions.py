@@ -1,0 +1,61 @@
+"""The orientation-and-proportion block: known cases and invariances (NumPy only)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ffc_cad.descriptors.analytic import cylinder_shell, plane_grid
+from ffc_cad.descriptors.proportions import proportion_descriptor
+
+
+def _rotation(seed: int) -> np.ndarray:
+    q, _ = np.linalg.qr(np.random.default_rng(seed).normal(size=(3, 3)))
+    return q * np.sign(np.linalg.det(q))
+
+
+def _boss(radius: float = 8.0, height: float = 12.0):
+    """A cylinder wall with a flat disc on top: its key-point-like samples."""
+    v, _, n = cylinder_shell(radius, height, 0.5)
+    v = v - [0, 0, v[:, 2].min()]
+    keep = n[:, 2] > -0.5  # no bottom cap: a boss stands on its base
+    g, _, gn = plane_grid(40, 40, spacing=0.5)
+    g = g - g.mean(axis=0)
+    disc = np.linalg.norm(g[:, :2], axis=1) < radius
+    top = g[disc] + [0, 0, height]
+    return np.vstack([v[keep], top]), np.vstack([n[keep], gn[disc]])
+
+
+def test_flat_patch_faces_all_up():
+    v, _, n = plane_grid(30, 10)
+    d = proportion_descriptor(v, n)
+    hist, ratios = d[:9], d[9:]
+    assert hist[-1] == pytest.approx(1.0)  # n . m = 1 for every point
+    assert ratios[0] == pytest.approx((1 / 3) / (1 + 1 / 3), abs=0.02)  # b / a of a 3:1 patch
+    assert ratios[1] == pytest.approx(0.0, abs=1e-9)  # no height
+
+
+def test_boss_has_top_and_wall_peaks():
+    p, n = _boss()
+    d = proportion_descriptor(p, n)
+    hist = d[:9]
+    assert hist[-1] > 0.15  # the top, n . m = 1
+    assert hist[4] > 0.5  # the wall, n . m = 0, in the middle bin
+    assert hist[0] == 0  # nothing faces down
+    assert d[9] == pytest.approx(0.5, abs=0.02)  # round: b / a = 1 -> 0.5
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_invariant_to_rotation_translation_and_order(seed):
+    p, n = _boss()
+    ref = proportion_descriptor(p, n)
+    r = _rotation(seed)
+    perm = np.random.default_rng(seed).permutation(len(p))
+    moved = proportion_descriptor((p @ r.T + [5.0, -20.0, 7.0])[perm], (n @ r.T)[perm])
+    assert np.array_equal(moved[:9], ref[:9])  # the histogram exactly
+    assert np.allclose(moved[9:], ref[9:], atol=1e-4)  # percentile spans to rounding
+
+
+def test_bad_input():
+    with pytest.raises(ValueError):
+        proportion_descriptor(np.zeros((2, 3)), np.zeros((2, 3)))
