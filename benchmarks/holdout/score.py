@@ -98,6 +98,15 @@ def main(argv=None) -> int:
     for t in classes:
         if sum(conf[t].values()):
             print(f"{t:<{w}s}" + "".join(f"{conf[t][p]:>{w}d}" for p in classes))
+    kinds = defaultdict(Counter)
+    for r in rows:
+        if r["kind"] and " " not in r["kind"]:
+            kinds[r["truth"] + ":" + r["kind"].split("-")[0]][r["pred"]] += 1
+    if kinds:
+        print("by kind (truth:kind -> predictions):")
+        for k in sorted(kinds):
+            c = kinds[k]
+            print(f"  {k:16s} n={sum(c.values()):3d}  " + "  ".join(f"{p}={c[p]}" for p in classes if c[p]))
     bad = [r for r in rows if r["truth"] != r["pred"]]
     print(f"misclassified ({len(bad)}):")
     for r in bad:
