@@ -283,7 +283,8 @@ def train(
         data.descriptors,
         data.labels,
         feature_ids=data.ids,
-        metadata={"dataset": Path(dataset_dir).name, "class_counts": counts},
+        metadata={"dataset": Path(dataset_dir).name, "class_counts": counts,
+                  "skipped": [list(x) for x in data.skipped]},
     )
     if out is not None:
         clf.save(out)

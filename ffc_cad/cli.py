@@ -104,6 +104,8 @@ def cmd_train(args: argparse.Namespace) -> int:
         }
     )
     clf = api.train(args.dataset, params=params, out=out, progress=_progress_printer("describing"), workers=args.workers)
+    for fid, reason in clf.metadata_.get("skipped", []):
+        print(f"warning: left out {fid}: {reason}", file=sys.stderr)
     counts = {str(c): int((clf.labels_ == i).sum()) for i, c in enumerate(clf.classes_)}
     summary = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
     print(f"trained on {sum(counts.values())} features ({summary}); model: {out}")

@@ -89,8 +89,10 @@ class Params:
     pfh_euclidean_fallback: bool = True
     local_descriptor: str = "pfh"
     orient_bins: int = 9
-    th_weight: float = 1.0
-    shape_weight: float = 0.0
+    # chosen by 10-fold CV on two generated paper-like sets (README, "Evaluation"): the shape block
+    # lifts accuracy from 0.81-0.83 to 0.89-0.91 and "other" recall from 0.04-0.09 to 0.57-0.65
+    th_weight: float = 1.5
+    shape_weight: float = 1.5
 
     @property
     def pfh_dim(self) -> int:

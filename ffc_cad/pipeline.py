@@ -122,6 +122,7 @@ class DatasetDescriptors:
         ids: ``"<part file>#<feature id>"`` of each.
         n_vertices: mesh size of each.
         timings: per-feature stage timings (seconds).
+        skipped: ``(id, reason)`` of features that could not be tessellated or described (left out).
     """
 
     descriptors: list[object]
@@ -129,22 +130,35 @@ class DatasetDescriptors:
     ids: list[str]
     n_vertices: list[int]
     timings: list[dict[str, float]]
+    skipped: list[tuple[str, str]] = field(default_factory=list)
 
 
-def _describe_map(args: tuple[str, dict]) -> tuple[list[object], list[str], list[str], list[int], list[dict]]:
+def _describe_map(args: tuple[str, dict]) -> tuple[list[object], list[str], list[str], list[int], list[dict], list]:
+    from ffc_cad.cad.reader import load_part
+
     map_path, params_dict = args
     params = Params.from_dict(params_dict)
     fmap = load_feature_map(map_path)
     unlabelled = [f.id for f in fmap.features if f.label is None]
     if unlabelled:
         raise InputError(f"feature {unlabelled[0]!r} has no label (training data must be labelled)", map_path)
-    described = describe_part_features(fmap.part_path(), fmap.features, params)
+    part = load_part(fmap.part_path())
+    fmap.validate_faces(part.n_faces)
+    described, skipped = [], []
+    # one feature that cannot be meshed or is too small must not sink a whole training set: it is
+    # left out, and reported
+    for feat in fmap.features:
+        try:
+            described += describe_part_features(fmap.part_path(), [feat], params, part=part)
+        except InputError as exc:
+            skipped.append((f"{Path(fmap.part).name}#{feat.id}", str(exc)))
     return (
         [d.descriptor for d in described],
         [d.feature.label for d in described],  # type: ignore[misc]
         [f"{Path(fmap.part).name}#{d.feature.id}" for d in described],
         [d.mesh.n_vertices for d in described],
         [d.timings for d in described],
+        skipped,
     )
 
 
@@ -185,7 +199,8 @@ def describe_dataset(
     result = DatasetDescriptors([], [], [], [], [])
 
     def _collect(i: int, res: tuple) -> None:
-        d, lab, ids, nv, tm = res
+        d, lab, ids, nv, tm, sk = res
+        result.skipped += sk
         result.descriptors += d
         result.labels += lab
         result.ids += ids

@@ -315,6 +315,7 @@ def test_run_evaluation_skips_unusable_features(tmp_path, monkeypatch):
             self.mesh = SurfaceMesh(rng.normal(0, 5, (k, 3)), np.array([[0, 1, 2]]), n / np.linalg.norm(n, axis=1, keepdims=True),
                                     np.ones(k, np.int64))
             descriptor.keypoints = np.arange(k)
+            descriptor.shape = np.full(12, 0.5)  # the shipped model reads this block; equal for all: neutral
 
     def fake_describe(part_path, features, params, part=None):
         if any(f.id.startswith("tiny") for f in features):

@@ -10,13 +10,20 @@ cv 0.13, max edge 1.8-2x the target.
 
 gmsh is one global state per process: every call runs under a lock, initialises gmsh once and clears
 its model. gmsh surface tags are mapped back to ``FaceN`` by area and centre of area, never by order.
+
+gmsh can loop for ever on some B-spline faces (seen on a generated bump: no error, no end). So the
+meshing runs in a forked child process watched by a timeout (``FFC_MESH_TIMEOUT`` seconds, default
+60): a face that does not mesh in time is an ``InputError`` naming it, never a hung command.
 """
 
 from __future__ import annotations
 
 import math
+import os
+import signal
 import tempfile
 import threading
+import time
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,6 +48,7 @@ from ffc_cad.mesh.surface import SurfaceMesh, vertex_normals
 __all__ = ["tessellate_faces", "GMSH_OPTIONS"]
 
 _GMSH_LOCK = threading.Lock()
+_DEFAULT_TIMEOUT_S = 60.0
 _SAMPLES_PER_FACE = 9  # triangles per face whose normal is checked against the exact surface normal
 
 #: gmsh options of every call (sizes are set from ``target_edge_mm``). Smoothing off: measured to cost
@@ -188,6 +196,56 @@ def _mesh_with_gmsh(brep: Path, numbers: list[int], faces: list[TopoDS_Face], ta
     return xyz.reshape(-1, 3), per_face
 
 
+def mesh_timeout_s() -> float:
+    """Seconds one gmsh call may take: ``FFC_MESH_TIMEOUT`` or 60."""
+    try:
+        return max(1.0, float(os.environ.get("FFC_MESH_TIMEOUT", _DEFAULT_TIMEOUT_S)))
+    except ValueError:
+        return _DEFAULT_TIMEOUT_S
+
+
+def _mesh_watched(brep: Path, numbers: list[int], faces: list[TopoDS_Face], target: float,
+                  part: CadPart) -> tuple[np.ndarray, list[_FaceMesh]]:
+    """:func:`_mesh_with_gmsh` in a forked child, killed after :func:`mesh_timeout_s`."""
+    out = brep.with_suffix(".npz")
+    err = brep.with_suffix(".err")
+    pid = os.fork()
+    if pid == 0:  # the child: mesh, write the arrays, leave without running any exit handler
+        code = 0
+        try:
+            xyz, per_face = _mesh_with_gmsh(brep, numbers, faces, target, part)
+            arrays: dict[str, np.ndarray] = {"xyz": xyz, "numbers": np.array([f.number for f in per_face])}
+            for i, f in enumerate(per_face):
+                arrays[f"t{i}"], arrays[f"i{i}"], arrays[f"n{i}"] = f.triangles, f.interior, f.exact_normals
+            np.savez(out, **arrays)
+        except InputError as exc:
+            err.write_text(str(exc))
+            code = 3
+        except BaseException as exc:  # noqa: BLE001 - reported by the parent
+            err.write_text(f"gmsh failed on {_names(numbers)}: {exc.__class__.__name__}: {exc}")
+            code = 4
+        os._exit(code)
+    deadline = time.monotonic() + mesh_timeout_s()
+    status = None
+    while time.monotonic() < deadline:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            break
+        time.sleep(0.005)
+    else:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        raise InputError(f"gmsh did not finish meshing {_names(numbers)} within {mesh_timeout_s():.0f} s "
+                         "(set FFC_MESH_TIMEOUT to allow more)", part.path)
+    if err.exists():
+        raise InputError(err.read_text().split(": ", 1)[-1] if part.path else err.read_text(), part.path)
+    if not out.exists() or os.WEXITSTATUS(status or 0) != 0:
+        raise InputError(f"gmsh crashed while meshing {_names(numbers)}", part.path)
+    with np.load(out) as z:
+        per_face = [_FaceMesh(int(n), z[f"t{i}"], z[f"i{i}"], z[f"n{i}"]) for i, n in enumerate(z["numbers"])]
+        return z["xyz"], per_face
+
+
 def tessellate_faces(part: CadPart, face_numbers: Iterable[int], target_edge_mm: float = 0.5) -> SurfaceMesh:
     """One conformal, near-uniform triangle mesh of the selected faces, oriented out of the solid.
 
@@ -211,7 +269,7 @@ def tessellate_faces(part: CadPart, face_numbers: Iterable[int], target_edge_mm:
 
     Raises:
         InputError: no faces, a face number out of range, a bad target, or a face gmsh cannot mesh
-            (the message names the face).
+            or does not mesh within :func:`mesh_timeout_s` (the message names the face).
     """
     numbers = sorted({int(n) for n in face_numbers})
     if not numbers:
@@ -226,8 +284,7 @@ def tessellate_faces(part: CadPart, face_numbers: Iterable[int], target_edge_mm:
     with _GMSH_LOCK, tempfile.TemporaryDirectory(prefix="ffc-tess-") as tmp:
         brep = Path(tmp) / "faces.brep"
         BRepTools.Write_s(comp, str(brep))
-        xyz, per_face = _mesh_with_gmsh(brep, numbers, faces, float(target_edge_mm), part)
-        gmsh.clear()
+        xyz, per_face = _mesh_watched(brep, numbers, faces, float(target_edge_mm), part)
     by_number = dict(zip(numbers, faces))
     for fm in per_face:
         if _outward_sign(by_number[fm.number], xyz, fm.triangles) < 0:

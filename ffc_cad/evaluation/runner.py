@@ -37,7 +37,7 @@ def _classifier_kwargs(cls: type, params: Params) -> dict[str, Any]:
     import inspect
 
     want = {"n_words": params.n_words, "k_neighbors": params.k_neighbors, "random_state": params.seed,
-            "params": params.to_dict()}
+            "th_weight": params.th_weight, "shape_weight": params.shape_weight, "params": params.to_dict()}
     accepted = inspect.signature(cls.__init__).parameters
     return {k: v for k, v in want.items() if k in accepted}
 

@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import contextlib
 import math
 import re
-import os
 from pathlib import Path
 
 import numpy as np
@@ -19,26 +17,10 @@ from OCP.TCollection import TCollection_HAsciiString
 from OCP.TopoDS import TopoDS_Face, TopoDS_Shape
 
 from ffc_cad.cad.reader import load_part, map_faces
+from ffc_cad.cad._quiet import quiet_stdout  # one implementation: it flushes C stdio before restoring fd 1
 from ffc_cad.errors import InputError, OutputError
 
 __all__ = ["write_step", "face_signature", "match_faces", "quiet_stdout"]
-
-
-@contextlib.contextmanager
-def quiet_stdout():
-    """Silence OCCT's C-level prints to stdout (transfer statistics) for the duration."""
-    try:
-        fd = os.dup(1)
-    except OSError:
-        yield
-        return
-    try:
-        with open(os.devnull, "w") as null:
-            os.dup2(null.fileno(), 1)
-            yield
-    finally:
-        os.dup2(fd, 1)
-        os.close(fd)
 
 
 def write_step(shape: TopoDS_Shape, path: Path, name: str) -> None:
