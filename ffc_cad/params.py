@@ -54,7 +54,7 @@ class Params:
         th_bins: N_th, thickness histogram bins.
         th_max_mm: the thickness histogram spans distances [0, th_max_mm]; longer pairs are dropped.
         th_sign: which pairs vote, see :class:`ThicknessSign`.
-        k_neighbors: K_N of the k-NN vote.
+        k_neighbors: K_N of the k-NN vote (paper: 3; 5 measured better with our 600 training features).
         seed: seed of every random choice (key point seeding, codebook k-means).
         kmeans_tol: relative tolerance of the key point Lloyd iterations.
         kmeans_seed_sample: k-means++ seeding runs on this many vertices per key point.
@@ -80,7 +80,7 @@ class Params:
     th_bins: int = 50
     th_max_mm: float = 60.0
     th_sign: ThicknessSign = ThicknessSign.MATERIAL
-    k_neighbors: int = 3
+    k_neighbors: int = 5
     seed: int = 0
     kmeans_tol: float = 1e-3
     kmeans_seed_sample: int = 2
@@ -89,10 +89,11 @@ class Params:
     pfh_euclidean_fallback: bool = True
     local_descriptor: str = "pfh"
     orient_bins: int = 9
-    # chosen by 10-fold CV on two generated paper-like sets (README, "Evaluation"): the shape block
-    # lifts accuracy from 0.81-0.83 to 0.89-0.91 and "other" recall from 0.04-0.09 to 0.57-0.65
-    th_weight: float = 1.5
-    shape_weight: float = 1.5
+    # chosen from the numbers (README, "Evaluation"): the shape block lifts accuracy by 0.07-0.10 on
+    # generated sets and on parts of an independent generator; K_N = 5 rather than the paper's 3 is
+    # steadier with a 600-feature training set
+    th_weight: float = 1.0
+    shape_weight: float = 2.0
 
     @property
     def pfh_dim(self) -> int:
