@@ -105,7 +105,10 @@ def test_new_class_needs_only_labelled_samples(tmp_path):
         (data / fmap_path.name).write_text(json.dumps(d))
         shutil.copy(fmap_path.parent / d["part"], data / d["part"])
     model = tmp_path / "m.npz"
-    clf = ffc_cad.train(data, out=model, workers=1)
+    from ffc_cad.params import Params
+
+    # K_N = 1: with 2 "pad" samples among 9, a larger K would outvote them by design
+    clf = ffc_cad.train(data, params=Params(k_neighbors=1), out=model, workers=1)
     assert list(clf.classes_) == ["boss", "pad", "rib"]
     loaded = ffc_cad.load_model(model)
     assert list(loaded.classes_) == ["boss", "pad", "rib"]
