@@ -143,7 +143,7 @@ def _describe_map(args: tuple[str, dict]) -> tuple[list[object], list[str], list
     if unlabelled:
         raise InputError(f"feature {unlabelled[0]!r} has no label (training data must be labelled)", map_path)
     part = load_part(fmap.part_path())
-    fmap.validate_faces(part.n_faces)
+    fmap.validate_faces(part.n_faces)  # a bad map is an error; only unmeshable features are skipped below
     described, skipped = [], []
     # one feature that cannot be meshed or is too small must not sink a whole training set: it is
     # left out, and reported
