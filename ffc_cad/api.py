@@ -96,7 +96,7 @@ def _face_numbers(part, faces: Any, fid: str) -> tuple[int, ...]:
                 raise InputError(f"feature {fid!r}: {exc}") from None
         else:
             shape = getattr(ref, "wrapped", ref)
-            match = [i for i, f in enumerate(part.faces, start=1) if f.IsSame(shape)]
+            match = [i for i, f in enumerate(part.source_faces, start=1) if f.IsSame(shape)]
             if not match:
                 raise InputError(f"feature {fid!r}: a face object is not a face of the part")
             n = match[0]
@@ -224,7 +224,8 @@ def classify(
     feats = _as_features(cad, features)
     described = describe_part_features(cad.path or Path("<shape>"), feats, params, part=cad)
     report = ClassificationReport(
-        str(cad.path) if cad.path else "<shape>", model_summary(clf, source), _results(described, clf)
+        str(cad.path) if cad.path else "<shape>", model_summary(clf, source), _results(described, clf),
+        surface_model=cad.surface_model,
     )
     if out_step is not None:
         write_labels(cad, report, out_step)

@@ -70,6 +70,8 @@ def cmd_classify(args: argparse.Namespace) -> int:
     else:
         features = Path(args.features)
     report = api.classify(part, features, model=args.model, out_step=step_path)
+    if report.surface_model and not args.quiet:
+        print(f"note: {part}: a surface model (faces, no solid): sewn, normals follow the faces", file=sys.stderr)
     if args.report == "-":
         sys.stdout.write(report.to_json())
         if not args.quiet:

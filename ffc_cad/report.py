@@ -69,6 +69,7 @@ class ClassificationReport:
     model: dict[str, Any]
     features: list[FeatureResult] = field(default_factory=list)
     labeled_step: str | None = None
+    surface_model: bool = False  #: the part had faces but no solid (sewn; normals follow the faces)
 
     def labels(self) -> dict[str, str]:
         """``{feature id: label}``."""
@@ -80,6 +81,7 @@ class ClassificationReport:
             "ffc_version": __version__,
             "part": self.part,
             "model": self.model,
+            "surface_model": bool(self.surface_model),
             "features": [f.to_dict() for f in self.features],
         }
         if self.labeled_step:

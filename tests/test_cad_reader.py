@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from build123d import Box, Cylinder, Pos, Shell, Sphere, export_step
+from build123d import Box, Cylinder, Pos, Sphere, export_step
 from OCP.BRepTools import BRepTools
 from OCP.Interface import Interface_Static
 from OCP.STEPControl import STEPControl_AsIs, STEPControl_Controller, STEPControl_Writer
@@ -142,8 +142,10 @@ def test_part_from_object_duck_types() -> None:
     for bad in (42, "box", FakeWorkplane(), [solid, 3]):
         with pytest.raises(InputError):
             part_from_object(bad)
-    with pytest.raises(InputError, match="no solid"):
-        part_from_object(solid.faces()[0])
+    face = part_from_object(solid.faces()[0])  # a lone face is a surface model, not an error
+    assert face.surface_model and face.n_solids == 0 and face.n_faces == 1
+    with pytest.raises(InputError, match="neither a solid nor a face"):
+        part_from_object(solid.edges()[0])
 
 
 def test_face_out_of_range_raises() -> None:
@@ -161,8 +163,7 @@ def _bad_files(tmp: Path) -> dict[str, Path]:
         "cut at a line": tmp / "cutline.step",
         "not STEP": tmp / "text.step",
         "binary junk": tmp / "junk.stp",
-        "face only": write_step([Box(1, 1, 1).faces()[0]], tmp / "face.step"),
-        "shell only": write_step([Shell(Box(1, 1, 1).faces()[:3])], tmp / "shell.step"),
+        "edges only": write_step([Box(1, 1, 1).edges()[0]], tmp / "edge.step"),
         "bad brep": tmp / "bad.brep",
         "wrong suffix": tmp / "part.iges",
     }
@@ -189,7 +190,7 @@ def test_bad_inputs_raise_input_error_naming_the_file(tmp_path: Path) -> None:
 def test_bad_input_messages_say_what_is_wrong(tmp_path: Path) -> None:
     files = _bad_files(tmp_path)
     expected = {"missing": "not found", "empty": "empty", "truncated": "not a readable STEP",
-                "not STEP": "not a readable STEP", "face only": "no solid", "shell only": "no solid",
+                "not STEP": "not a readable STEP", "edges only": "neither a solid nor a face",
                 "wrong suffix": "unsupported file type"}
     for case, text in expected.items():
         with pytest.raises(InputError, match=text):
@@ -208,3 +209,60 @@ def test_reads_every_step_schema(tmp_path: Path, schema: str) -> None:
     header = path.read_text()[:2000]
     assert {"AP203": "CONFIG_CONTROL_DESIGN", "AP214IS": "AUTOMOTIVE_DESIGN", "AP242DIS": "AP242"}[schema] in header
     assert rows_close(face_table(load_part(path)), face_table(part_from_object(holed_block())))
+
+
+def _loose_faces(solid) -> list:
+    """The faces of ``solid`` as independent copies: no edge shared, as in a badly exported surface model."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy
+
+    return [BRepBuilderAPI_Copy(f.wrapped).Shape() for f in solid.faces()]
+
+
+def _shared_edge_count(part: CadPart) -> int:
+    """Edges used by two faces: edge uses over all faces minus distinct edges (manifold shells)."""
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp
+
+    from ffc_cad.cad.reader import _ShapeMap
+
+    distinct = _ShapeMap()
+    TopExp.MapShapes_s(part.shape, TopAbs_EDGE, distinct)
+    uses = 0
+    for face in part.faces:
+        own = _ShapeMap()
+        TopExp.MapShapes_s(face, TopAbs_EDGE, own)
+        uses += own.Extent()
+    return uses - distinct.Extent()
+
+
+def test_surface_model_open_shell_is_sewn_in_file_order(tmp_path: Path) -> None:
+    block = holed_block()
+    faces = _loose_faces(block)[:-1]  # leave one face out: the shell stays open
+    path = write_step(faces, tmp_path / "open.step")
+    part = load_part(path)
+    assert part.surface_model and part.n_solids == 0 and part.n_faces == len(faces)
+    # FaceN is the file's order: each face keeps its area and centre
+    ref = face_table(CadPart.from_shape(write_and_read_compound(faces, tmp_path)))
+    assert rows_close(face_table(part), ref)
+    assert _shared_edge_count(part) > 0  # sewn: neighbours share edges (conformal meshes, convexity)
+
+
+def write_and_read_compound(faces: list, tmp: Path):
+    """The unsewn faces as the reader sees them (one STEP root per face, in order)."""
+    from ffc_cad.cad.reader import _read_step
+
+    return _read_step(write_step(faces, tmp / "unsewn.step"))
+
+
+def test_surface_model_closed_shell_becomes_an_outward_solid(tmp_path: Path) -> None:
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    block = holed_block()
+    path = write_step(_loose_faces(block), tmp_path / "closed.step")
+    part = load_part(path)
+    assert part.surface_model and part.n_solids == 1 and part.n_faces == len(block.faces())
+    props = GProp_GProps()
+    BRepGProp.VolumeProperties_s(part.shape, props)
+    assert props.Mass() == pytest.approx(block.volume, rel=1e-6)  # positive: oriented outward
+    assert rows_close(face_table(part), face_table(part_from_object(block)))

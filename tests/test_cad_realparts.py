@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from OCP.BRepClass3d import BRepClass3d_SolidClassifier
 from OCP.gp import gp_Pnt
+from OCP.ShapeAnalysis import ShapeAnalysis_Shell
 from OCP.TopAbs import TopAbs_IN, TopAbs_OUT
 
 from ffc_cad.cad.labels import read_face_labels, write_labeled_step
@@ -29,7 +30,7 @@ def test_every_real_part_loads_tessellates_and_keeps_labels(realparts_dir: Path,
     for path in files:
         part = load_part(path)
         rows = face_table(part)
-        assert part.n_solids >= 1 and part.n_faces == len(rows) > 0, path.name
+        assert (part.n_solids >= 1 or part.surface_model) and part.n_faces == len(rows) > 0, path.name
         assert all(r["area_mm2"] > 0 for r in rows), path.name
         faces = pick_faces(rows)
         assert faces, path.name
@@ -38,8 +39,19 @@ def test_every_real_part_loads_tessellates_and_keeps_labels(realparts_dir: Path,
         assert np.allclose(np.linalg.norm(mesh.normals, axis=1), 1.0), path.name
         s = mesh.edge_stats()
         assert 0.3 < s["mean"] < 0.6 and s["max"] < 1.0, (path.name, s)
-        # outward: stepping 0.05 mm along a triangle normal leaves the material, stepping back enters it
+        # label round trip: the labelled faces come back under the same FaceN
+        out = tmp_path / f"{path.stem}.step"
+        write_labeled_step(part, {f: (f"ffc:boss:f{f}", (1.0, 0.5, 0.0)) for f in faces}, out)
+        got = read_face_labels(out)
+        assert {f: a.name for f, a in got.items()} == {f: f"ffc:boss:f{f}" for f in faces}, path.name
         p = mesh.vertices[mesh.triangles]
+        if part.n_solids == 0:
+            # a surface model: sewn into consistently oriented shells, so normals follow the faces
+            analysis = ShapeAnalysis_Shell()
+            analysis.LoadShells(part.shape)
+            assert not analysis.CheckOrientedShells(part.shape, True), path.name
+            continue
+        # outward: stepping 0.05 mm along a triangle normal leaves the material, stepping back enters it
         n = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
         n /= np.linalg.norm(n, axis=1, keepdims=True)
         c = p.mean(axis=1)
@@ -48,8 +60,3 @@ def test_every_real_part_loads_tessellates_and_keeps_labels(realparts_dir: Path,
               and BRepClass3d_SolidClassifier(part.shape, gp_Pnt(*(c[i] - 0.05 * n[i])), 1e-7).State() == TopAbs_IN
               for i in picks]
         assert np.mean(ok) >= 0.9, path.name
-        # label round trip: the labelled faces come back under the same FaceN
-        out = tmp_path / f"{path.stem}.step"
-        write_labeled_step(part, {f: (f"ffc:boss:f{f}", (1.0, 0.5, 0.0)) for f in faces}, out)
-        got = read_face_labels(out)
-        assert {f: a.name for f, a in got.items()} == {f: f"ffc:boss:f{f}" for f in faces}, path.name

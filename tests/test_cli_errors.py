@@ -112,13 +112,13 @@ def test_unsupported_suffix(tmp_path, part):
     classify_fails(tmp_path, bad, part.with_name("plate.features.json"), "unsupported", bad)
 
 
-def test_no_solid(tmp_path, part):
-    from build123d import Rectangle, export_step
+def test_no_solid_and_no_face(tmp_path, part):
+    from build123d import Box, export_step
 
-    face_only = tmp_path / "face.step"
-    export_step(Rectangle(20, 10).face(), str(face_only))
-    fmap = write_map(tmp_path, [{"id": "a", "faces": ["Face1"]}], part="face.step")
-    classify_fails(tmp_path, face_only, fmap, "no solid", face_only)
+    edge_only = tmp_path / "edge.step"
+    export_step(Box(20, 10, 5).edges()[0], str(edge_only))
+    fmap = write_map(tmp_path, [{"id": "a", "faces": ["Face1"]}], part="edge.step")
+    classify_fails(tmp_path, edge_only, fmap, "neither a solid nor a face", edge_only)
 
 
 def test_unknown_face(tmp_path, part):

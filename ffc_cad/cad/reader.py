@@ -13,6 +13,14 @@ The numbering depends only on the file's topology, so reading a file twice gives
 Lengths: OCCT's STEP reader scales to ``xstep.cascade.unit``; it is set to ``MM`` before every read, so
 an inch (or metre) file comes back in millimetres whatever another caller left in that static.
 BREP files carry no unit and are taken as millimetres.
+
+Surface models (a STEP of shells or faces with no solid, everyday input for CAE) load too: their faces
+are sewn (``BRepBuilderAPI_Sewing``, tolerance :data:`SEW_TOLERANCE_MM`) so that neighbouring faces share
+edges (conformal meshes, edge convexity) and carry one consistent orientation, and normals then follow
+the faces' orientation. The sewn faces are gathered into one shell in the file's own ``FaceN`` order,
+so the numbering is that of the file as read (and as FreeCAD shows it), and a labelled STEP written from
+the part reads back under the same numbers. A sewn shell that closes becomes a solid. ``CadPart.surface_model``
+says that the part came without a solid; the report states it.
 """
 
 from __future__ import annotations
@@ -25,6 +33,7 @@ from typing import Any
 
 from OCP.BRep import BRep_Builder
 from OCP.BRepAdaptor import BRepAdaptor_Surface
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeSolid, BRepBuilderAPI_Sewing
 from OCP.BRepGProp import BRepGProp
 from OCP.BRepTools import BRepTools
 from OCP.GeomAbs import GeomAbs_SurfaceType
@@ -33,14 +42,19 @@ from OCP.Interface import Interface_Static
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as _ShapeMap
 from OCP.IFSelect import IFSelect_RetDone
 from OCP.STEPControl import STEPControl_Controller, STEPControl_Reader
+from OCP.ShapeFix import ShapeFix_Solid
 from OCP.TopAbs import TopAbs_FACE, TopAbs_SOLID
 from OCP.TopExp import TopExp
-from OCP.TopoDS import TopoDS, TopoDS_Compound, TopoDS_Face, TopoDS_Shape
+from OCP.TopoDS import TopoDS, TopoDS_Compound, TopoDS_Face, TopoDS_Shape, TopoDS_Shell
 
 from ffc_cad.cad._quiet import quiet_stdout
 from ffc_cad.errors import InputError
 
-__all__ = ["CadPart", "face_table", "load_part", "map_faces", "part_from_object"]
+__all__ = ["CadPart", "SEW_TOLERANCE_MM", "face_table", "load_part", "map_faces", "part_from_object"]
+
+#: Sewing tolerance for surface models: STEP exporters leave gaps of ~1e-3..1e-2 mm between the edges
+#: of adjacent faces; 0.01 mm closes those without merging any edges a feature of a casting really has.
+SEW_TOLERANCE_MM = 0.01
 
 STEP_SUFFIXES = (".step", ".stp")
 BREP_SUFFIXES = (".brep", ".brp")
@@ -79,12 +93,22 @@ class CadPart:
         shape: the root shape (the single free shape, or the compound of all of them).
         faces: ``faces[i]`` is ``Face{i+1}``.
         n_solids: number of solids under ``shape``.
+        surface_model: the input had faces but no solid (its faces were sewn, see the module docstring).
+        original_faces: for a surface model, the faces before sewing (``FaceN`` order), so that face
+            objects of the caller's shape still name faces of the part.
     """
 
     path: Path | None
     shape: TopoDS_Shape
     faces: list[TopoDS_Face]
     n_solids: int
+    surface_model: bool = False
+    original_faces: list[TopoDS_Face] | None = None
+
+    @property
+    def source_faces(self) -> list[TopoDS_Face]:
+        """The faces as the caller gave them, ``FaceN`` order: before sewing, for a surface model."""
+        return self.original_faces if self.original_faces is not None else self.faces
 
     @classmethod
     def from_shape(cls, shape: TopoDS_Shape, path: Path | None = None) -> "CadPart":
@@ -112,6 +136,48 @@ def _compound(shapes: list[TopoDS_Shape]) -> TopoDS_Shape:
     for s in shapes:
         builder.Add(comp, s)
     return comp
+
+
+def sew_surface_model(root: TopoDS_Shape, tolerance_mm: float = SEW_TOLERANCE_MM) -> TopoDS_Shape:
+    """Sew the faces of a shape with no solid into one shell (or a solid, if the shell closes).
+
+    Args:
+        root: a shell, face or compound of them.
+        tolerance_mm: the sewing tolerance.
+
+    Returns:
+        one shell holding the sewn faces in ``map_faces(root)`` order (so ``FaceN`` stays that of
+        ``root``), or a solid bounded by it when sewing left no free edge.
+    """
+    original = map_faces(root)
+    sewing = BRepBuilderAPI_Sewing(tolerance_mm)
+    for face in original:
+        sewing.Add(face)
+    with quiet_stdout():
+        sewing.Perform()
+    builder = BRep_Builder()
+    shell = TopoDS_Shell()
+    builder.MakeShell(shell)
+    seen = _ShapeMap()
+    for face in original:
+        sewn = sewing.Modified(face) if sewing.IsModified(face) else face
+        sewn_face = TopoDS.Face(sewn)
+        if seen.Contains(sewn_face):
+            continue  # a duplicate face: sewing merged it with an earlier one
+        seen.Add(sewn_face)
+        builder.Add(shell, sewn_face)
+    # a shell whose every edge is shared by two faces encloses a volume: make it a solid, oriented
+    # outward by ShapeFix (an inward shell would give a solid of negative volume)
+    if sewing.NbFreeEdges() == 0 and sewing.NbMultipleEdges() == 0 and seen.Extent() > 1:
+        shell.Closed(True)
+        maker = BRepBuilderAPI_MakeSolid(shell)
+        if maker.IsDone():
+            fix = ShapeFix_Solid(maker.Solid())
+            fix.Perform()
+            solid = fix.Solid()
+            if not solid.IsNull() and count_solids(solid) == 1:
+                return solid
+    return shell
 
 
 def set_session_unit_mm() -> None:
@@ -161,7 +227,8 @@ def load_part(path: str | Path) -> CadPart:
         the part; several STEP roots become their compound in reader order.
 
     Raises:
-        InputError: missing, empty, unreadable or non-STEP/BREP file, or a file with no solid.
+        InputError: missing, empty, unreadable or non-STEP/BREP file, or a file with neither a solid nor
+            a face.
     """
     p = Path(path)
     if not p.is_file():
@@ -175,10 +242,23 @@ def load_part(path: str | Path) -> CadPart:
         shape = _read_brep(p)
     else:
         raise InputError(f"unsupported file type {suffix or '(none)'} (expected .step, .stp, .brep)", p)
-    part = CadPart.from_shape(shape, p)
-    if part.n_solids == 0:
-        raise InputError("the file holds no solid", p)
-    return part
+    return _solid_or_sewn(shape, p, "the file")
+
+
+def _solid_or_sewn(shape: TopoDS_Shape, path: Path | None, what: str) -> CadPart:
+    """The part of ``shape``; a shape with faces but no solid is sewn into a surface model."""
+    part = CadPart.from_shape(shape, path)
+    if part.n_solids > 0:
+        return part
+    if part.n_faces == 0:
+        raise InputError(f"{what} holds neither a solid nor a face", path)
+    sewn = CadPart.from_shape(sew_surface_model(shape), path)
+    if sewn.n_faces != part.n_faces:
+        raise InputError(f"{what} is a surface model whose faces could not be sewn "
+                         f"({part.n_faces} faces, {sewn.n_faces} after sewing)", path)
+    sewn.surface_model = True
+    sewn.original_faces = part.faces
+    return sewn
 
 
 _SURFACE_NAMES = {
@@ -250,7 +330,8 @@ def part_from_object(obj: Any) -> CadPart:
         the part, ``path`` None.
 
     Raises:
-        InputError: an unsupported object, an empty or null shape, or a shape with no solid.
+        InputError: an unsupported object, an empty or null shape, or a shape with neither a solid nor a
+            face.
     """
     kind = type(obj).__name__
     shape = _as_topods(obj)
@@ -269,7 +350,4 @@ def part_from_object(obj: Any) -> CadPart:
         raise InputError(f"cannot use a {kind} as a part (expected a TopoDS_Shape, a Shape or a Workplane)")
     if shape.IsNull():
         raise InputError(f"the {kind} is a null shape")
-    part = CadPart.from_shape(shape)
-    if part.n_solids == 0:
-        raise InputError(f"the {kind} holds no solid")
-    return part
+    return _solid_or_sewn(shape, None, f"the {kind}")
