@@ -28,10 +28,11 @@ from OCP.GProp import GProp_GProps
 from OCP.IntTools import IntTools_FClass2d
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_IN, TopAbs_REVERSED, TopAbs_SOLID
 from OCP.TopExp import TopExp, TopExp_Explorer
-from OCP.TopoDS import TopoDS, TopoDS_Face
-from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as _ShapeMap
+from OCP.TopoDS import TopoDS_Face
 from OCP.gp import gp_Pnt, gp_Pnt2d, gp_Vec
 
+from ffc_cad.cad.occt import IndexedMapOfShape as _ShapeMap
+from ffc_cad.cad.occt import as_edge
 from ffc_cad.cad.reader import CadPart, surface_type
 
 __all__ = ["CONVEX", "CONCAVE", "SMOOTH", "FaceGraph", "build_face_graph"]
@@ -263,7 +264,7 @@ def build_face_graph(part: CadPart, smooth_deg: float = 8.0) -> FaceGraph:
             exp.Next()
     edge_rows, edge_kind, edge_angle = [], [], []
     for k in range(1, emap.Extent() + 1):
-        e = TopoDS.Edge(emap.FindKey(k))
+        e = as_edge(emap.FindKey(k))
         own = edge_faces.get(k, [])
         pts = _edge_points(e, _POINTS_PER_EDGE)
         for i in {j for j, _ in own}:

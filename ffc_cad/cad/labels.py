@@ -19,7 +19,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import OCP.collections as occ_collections
 from OCP.IFSelect import IFSelect_RetDone
 from OCP.Interface import Interface_Static
 from OCP.Quantity import Quantity_Color, Quantity_TOC_sRGB
@@ -37,6 +36,7 @@ from OCP.XCAFDoc import XCAFDoc_ColorSurf, XCAFDoc_ColorTool, XCAFDoc_DocumentTo
 from scipy.optimize import linear_sum_assignment
 
 from ffc_cad.cad._quiet import quiet_stdout
+from ffc_cad.cad.occt import IndexedMapOfShape, LabelSequence
 from ffc_cad.cad.reader import CadPart, _compound, face_table, load_part, map_faces, set_session_unit_mm
 from ffc_cad.errors import InputError, OutputError
 from ffc_cad.fileio import atomic_output
@@ -169,14 +169,14 @@ def _label_attributes(label: TDF_Label) -> FaceAttributes:
 def _labelled_faces(label: TDF_Label, loc: TopLoc_Location) -> Iterator[tuple[TopoDS_Shape, FaceAttributes]]:
     """(face located in the document's root, attributes) for every face sub-shape label under ``label``."""
     if XCAFDoc_ShapeTool.IsAssembly_s(label):
-        comps = occ_collections.Sequence_TDF_Label()
+        comps = LabelSequence()
         XCAFDoc_ShapeTool.GetComponents_s(label, comps, False)
         for i in range(1, comps.Length() + 1):
             comp, ref = comps.Value(i), TDF_Label()
             if XCAFDoc_ShapeTool.GetReferredShape_s(comp, ref):
                 yield from _labelled_faces(ref, loc.Multiplied(XCAFDoc_ShapeTool.GetLocation_s(comp)))
         return
-    subs = occ_collections.Sequence_TDF_Label()
+    subs = LabelSequence()
     XCAFDoc_ShapeTool.GetSubShapes_s(label, subs)
     for i in range(1, subs.Length() + 1):
         sub = subs.Value(i)
@@ -227,14 +227,14 @@ def read_face_labels(path: str | Path) -> dict[int, FaceAttributes]:
         if reader.ReadFile(str(p)) != IFSelect_RetDone or not reader.Transfer(doc):
             raise InputError("not a readable STEP file", p)
     shapes = XCAFDoc_DocumentTool.ShapeTool_s(doc.Main())
-    free = occ_collections.Sequence_TDF_Label()
+    free = LabelSequence()
     shapes.GetFreeShapes(free)
     tops = [free.Value(i) for i in range(1, free.Length() + 1)]
     roots = [XCAFDoc_ShapeTool.GetShape_s(t) for t in tops]
     xcaf_faces = map_faces(_compound(roots)) if roots else []
     if not xcaf_faces:
         return {}
-    index = occ_collections.IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher()
+    index = IndexedMapOfShape()
     for f in xcaf_faces:
         index.Add(f)
     to_face_n = _renumber(xcaf_faces, part, p)

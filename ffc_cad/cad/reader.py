@@ -30,14 +30,15 @@ from OCP.BRepTools import BRepTools
 from OCP.GeomAbs import GeomAbs_SurfaceType
 from OCP.GProp import GProp_GProps
 from OCP.Interface import Interface_Static
-from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as _ShapeMap
 from OCP.IFSelect import IFSelect_RetDone
 from OCP.STEPControl import STEPControl_Controller, STEPControl_Reader
 from OCP.TopAbs import TopAbs_FACE, TopAbs_SOLID
 from OCP.TopExp import TopExp
-from OCP.TopoDS import TopoDS, TopoDS_Compound, TopoDS_Face, TopoDS_Shape
+from OCP.TopoDS import TopoDS_Compound, TopoDS_Face, TopoDS_Shape
 
 from ffc_cad.cad._quiet import quiet_stdout
+from ffc_cad.cad.occt import IndexedMapOfShape as _ShapeMap
+from ffc_cad.cad.occt import as_face
 from ffc_cad.errors import InputError
 
 __all__ = ["CadPart", "face_table", "load_part", "map_faces", "part_from_object"]
@@ -60,7 +61,7 @@ def map_faces(root: TopoDS_Shape) -> list[TopoDS_Face]:
     for i in range(1, solids.Extent() + 1):
         TopExp.MapShapes_s(solids.FindKey(i), TopAbs_FACE, fmap)  # Add skips faces already mapped
     TopExp.MapShapes_s(root, TopAbs_FACE, fmap)  # then the faces of no solid, in their own order
-    return [TopoDS.Face(fmap.FindKey(i)) for i in range(1, fmap.Extent() + 1)]
+    return [as_face(fmap.FindKey(i)) for i in range(1, fmap.Extent() + 1)]
 
 
 def count_solids(root: TopoDS_Shape) -> int:

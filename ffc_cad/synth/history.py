@@ -13,13 +13,14 @@ from OCP.BRepAlgoAPI import BRepAlgoAPI_Cut, BRepAlgoAPI_Fuse
 from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
 from OCP.BRepCheck import BRepCheck_Analyzer
 from OCP.BRepFilletAPI import BRepFilletAPI_MakeFillet
-from OCP.collections import IndexedDataMap_TopoDS_Shape_List_TopoDS_Shape_TopTools_ShapeMapHasher as _AncMap
-from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as _ShapeMap
-from OCP.collections import List_TopoDS_Shape
 from OCP.gp import gp_Trsf
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_SOLID, TopAbs_VERTEX
 from OCP.TopExp import TopExp
-from OCP.TopoDS import TopoDS, TopoDS_Shape
+from OCP.TopoDS import TopoDS_Shape
+
+from ffc_cad.cad.occt import IndexedDataMapOfShapeListOfShape as _AncMap
+from ffc_cad.cad.occt import IndexedMapOfShape as _ShapeMap
+from ffc_cad.cad.occt import ListOfShape, as_edge
 
 __all__ = ["LabelledShape", "HistoryError"]
 
@@ -44,8 +45,8 @@ def _single_solid(shape: TopoDS_Shape) -> TopoDS_Shape:
     return m.FindKey(1)
 
 
-def _lst(shapes: list[TopoDS_Shape]) -> List_TopoDS_Shape:
-    out = List_TopoDS_Shape()
+def _lst(shapes: list[TopoDS_Shape]) -> ListOfShape:
+    out = ListOfShape()
     for s in shapes:
         out.Append(s)
     return out
@@ -149,7 +150,7 @@ class LabelledShape:
         for _ in range(3):
             op = BRepFilletAPI_MakeFillet(self.shape)
             for e in edges:
-                op.Add(r, TopoDS.Edge(e))
+                op.Add(r, as_edge(e))
             try:
                 op.Build()
                 ok = op.IsDone()

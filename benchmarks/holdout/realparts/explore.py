@@ -20,7 +20,7 @@ from ffc_cad.cad.reader import load_part, surface_type
 def main():
     part = load_part(sys.argv[1])
     want = {int(a.replace("Face", "")) for a in sys.argv[2:]}
-    from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as M
+    from ffc_cad.cad.occt import IndexedMapOfShape as M
     from OCP.TopExp import TopExp
     emap = M()
     edges = {}
