@@ -61,8 +61,7 @@ def main() -> None:
     train, labels = _training_set(params)
     t_desc = time.perf_counter() - t0
     t0 = time.perf_counter()
-    clf = FeatureClassifier(n_words=params.n_words, k_neighbors=params.k_neighbors,
-                            random_state=params.seed, params=params.to_dict()).fit(train, labels)
+    clf = FeatureClassifier(params).fit(train, labels)
     t_learn = time.perf_counter() - t0
     n_desc = sum(len(d.pfh) for d in train)
     print(f"learning: codebook (N_w={params.n_words}) + database over {len(train)} features, "

@@ -111,8 +111,7 @@ def learning(workers: int | None) -> None:
     n = len(data.labels)
     per = {k: float(np.sum([t.get(k, 0.0) for t in data.timings])) for k in ("tessellate", "keypoints", "pfh", "th")}
     t0 = time.perf_counter()
-    clf = FeatureClassifier(n_words=params.n_words, k_neighbors=params.k_neighbors, random_state=params.seed,
-                            params=params.to_dict()).fit(data.descriptors, data.labels)
+    clf = FeatureClassifier(params).fit(data.descriptors, data.labels)
     t_fit = time.perf_counter() - t0
     counts = {c: data.labels.count(c) for c in sorted(set(data.labels))}
     print(f"\nLearning phase: {n} features {counts}, median {int(np.median(data.n_vertices))} vertices/feature")

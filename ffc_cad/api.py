@@ -42,18 +42,17 @@ def load_model(path: str | Path | None = None):
     Raises:
         ModelError: missing, damaged, foreign or other-version file.
     """
-    from ffc_cad.learning.classifier import FeatureClassifier
+    from ffc_cad.learning.modelio import load_model as read_model_file
 
     p = Path(path) if path is not None else default_model_path()
     if path is None and not p.is_file():
         raise ModelError("the bundled model is missing; rebuild it with `make model`", p)
-    return FeatureClassifier.load(p)
+    return read_model_file(p)
 
 
 def model_params(clf) -> Params:
-    """The descriptor parameters a model was trained with."""
-    raw = getattr(clf, "params", None) or {}
-    return Params.from_dict(dict(raw)) if raw else Params()
+    """The parameters a model was trained with (and is applied with)."""
+    return clf.params_
 
 
 def model_summary(clf, source: str | Path | None) -> dict[str, Any]:
@@ -63,8 +62,8 @@ def model_summary(clf, source: str | Path | None) -> dict[str, Any]:
         "source": "bundled" if source is None else str(source),
         "classes": [str(c) for c in clf.classes_],
         "n_training_features": int(len(vecs)) if vecs is not None else None,
-        "n_words": int(getattr(clf, "n_words", 0)),
-        "k_neighbors": int(getattr(clf, "k_neighbors", 0)),
+        "n_words": model_params(clf).n_words,
+        "k_neighbors": model_params(clf).k_neighbors,
         "params": model_params(clf).to_dict(),
     }
 
@@ -152,8 +151,7 @@ def _results(described: list, clf) -> list[FeatureResult]:
         votes = clf.votes_vectors(vec)[0]
         t_knn = time.perf_counter() - t0
         classes = [str(c) for c in clf.classes_]
-        best = clf.decide(votes[None, :], vec)[0] if hasattr(clf, "decide") else classes[int(votes.argmax())]
-        best = str(best)
+        best = str(clf.decide(votes[None, :], vec)[0])
         timings = dict(d.timings, bof=t_bof, knn=t_knn)
         results.append(
             FeatureResult(
@@ -270,14 +268,7 @@ def train(
     data = describe_dataset(dataset_dir, params, progress=progress, workers=workers)
     if len(set(data.labels)) < 2:
         raise InputError("training needs at least two classes", dataset_dir)
-    clf = FeatureClassifier(
-        n_words=params.n_words,
-        k_neighbors=params.k_neighbors,
-        th_weight=params.th_weight,
-        shape_weight=params.shape_weight,
-        random_state=params.seed,
-        params=params.to_dict(),
-    )
+    clf = FeatureClassifier(params)
     counts = {c: data.labels.count(c) for c in sorted(set(data.labels))}
     clf.fit(
         data.descriptors,
@@ -287,5 +278,7 @@ def train(
                   "skipped": [list(x) for x in data.skipped]},
     )
     if out is not None:
-        clf.save(out)
+        from ffc_cad.learning.modelio import save_model
+
+        save_model(clf, out)
     return clf

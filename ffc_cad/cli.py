@@ -19,7 +19,7 @@ from typing import Callable, Sequence
 from ffc_cad import __version__
 from ffc_cad.errors import ExitCode, FFCError, InputError
 from ffc_cad.fileio import check_writable
-from ffc_cad.params import Params, ThicknessSign
+from ffc_cad.params import Params, ParamsError, ThicknessSign
 
 __all__ = ["main", "build_parser"]
 
@@ -46,6 +46,24 @@ def _out_path(value: str | None) -> Path | None:
     p = Path(value)
     check_writable(p)
     return p
+
+
+#: ``ffc train`` / ``ffc evaluate`` options -> Params fields
+_PARAM_OPTIONS = {"seed": "seed", "n_words": "n_words", "k": "k_neighbors", "th_sign": "th_sign",
+                  "th_max_mm": "th_max_mm", "th_weight": "th_weight", "shape_weight": "shape_weight",
+                  "edge_mm": "target_edge_mm"}
+
+
+def _params_from_args(base: Params, args: argparse.Namespace) -> Params:
+    """``base`` with the options that were given; a bad value raises ParamsError before any work."""
+    given = {field: getattr(args, opt) for opt, field in _PARAM_OPTIONS.items() if getattr(args, opt, None) is not None}
+    return Params.from_dict({**base.to_dict(), **given})
+
+
+def _workers(args: argparse.Namespace) -> int | None:
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers must be at least 1, got {args.workers}")
+    return args.workers
 
 
 def cmd_classify(args: argparse.Namespace) -> int:
@@ -88,22 +106,10 @@ def cmd_classify(args: argparse.Namespace) -> int:
 def cmd_train(args: argparse.Namespace) -> int:
     from ffc_cad import api
 
+    params = _params_from_args(Params(), args)
+    workers = _workers(args)
     out = _out_path(args.out)
-    base = Params()
-    params = Params.from_dict(
-        {
-            **base.to_dict(),
-            "seed": args.seed,
-            "n_words": args.n_words,
-            "k_neighbors": args.k,
-            "th_sign": args.th_sign,
-            "th_max_mm": args.th_max_mm,
-            "th_weight": args.th_weight,
-            "shape_weight": args.shape_weight,
-            "target_edge_mm": args.edge_mm,
-        }
-    )
-    clf = api.train(args.dataset, params=params, out=out, progress=_progress_printer("describing"), workers=args.workers)
+    clf = api.train(args.dataset, params=params, out=out, progress=_progress_printer("describing"), workers=workers)
     for fid, reason in clf.metadata_.get("skipped", []):
         print(f"warning: left out {fid}: {reason}", file=sys.stderr)
     counts = {str(c): int((clf.labels_ == i).sum()) for i, c in enumerate(clf.classes_)}
@@ -223,6 +229,21 @@ def cmd_model(args: argparse.Namespace) -> int:
     return ExitCode.OK
 
 
+def _add_param_options(p: argparse.ArgumentParser, base: str) -> None:
+    """The method options of ``ffc train`` and ``ffc evaluate``; unset ones keep ``base``'s values."""
+    d = Params()
+    p.add_argument("--seed", type=int, help=f"seed of key points and codebook ({base}: {d.seed})")
+    p.add_argument("--n-words", type=int, help=f"visual words N_w ({base}: {d.n_words})")
+    p.add_argument("-k", type=int, help=f"neighbours K_N ({base}: {d.k_neighbors})")
+    p.add_argument("--th-sign", choices=[s.value for s in ThicknessSign],
+                   help=f"thickness histogram pairs ({base}: {d.th_sign.value})")
+    p.add_argument("--th-max-mm", type=float, help=f"thickness range in mm ({base}: {d.th_max_mm:g})")
+    p.add_argument("--th-weight", type=float, help=f"weight of the TH block ({base}: {d.th_weight:g})")
+    p.add_argument("--shape-weight", type=float,
+                   help=f"weight of the orientation-and-proportion block; 0 = the paper's vector ({base}: {d.shape_weight:g})")
+    p.add_argument("--edge-mm", type=float, help=f"mesh edge length in mm ({base}: {d.target_edge_mm:g})")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="ffc",
@@ -250,18 +271,7 @@ def build_parser() -> argparse.ArgumentParser:
         "Any lower-case labels are classes: new classes need only labelled samples."))
     p.add_argument("dataset", metavar="DATASET_DIR")
     p.add_argument("--out", metavar="MODEL", required=True, help="model file to write (.npz)")
-    d = Params()
-    p.add_argument("--seed", type=int, default=d.seed, help="seed of key points and codebook (default %(default)s)")
-    p.add_argument("--n-words", type=int, default=d.n_words, help="visual words N_w (default %(default)s)")
-    p.add_argument("-k", type=int, default=d.k_neighbors, help="neighbours K_N (default %(default)s)")
-    p.add_argument("--th-sign", choices=[s.value for s in ThicknessSign], default=d.th_sign.value,
-                   help="thickness histogram pairs (default %(default)s)")
-    p.add_argument("--th-max-mm", type=float, default=d.th_max_mm, help="thickness range (default %(default)s mm)")
-    p.add_argument("--th-weight", type=float, default=d.th_weight,
-                   help="weight of the TH block in the combined vector (default %(default)s)")
-    p.add_argument("--shape-weight", type=float, default=d.shape_weight,
-                   help="weight of the orientation-and-proportion block; 0 = the paper's vector (default %(default)s)")
-    p.add_argument("--edge-mm", type=float, default=d.target_edge_mm, help="mesh edge length (default %(default)s mm)")
+    _add_param_options(p, "the defaults of ffc_cad.params.Params")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: CPU count)")
     p.set_defaults(func=cmd_train)
 
@@ -315,9 +325,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
-    except FFCError as exc:
+    except (FFCError, ParamsError) as exc:  # ParamsError: a bad option value, found before any work
         print(f"error: {exc}", file=sys.stderr)
-        return int(exc.exit_code)
+        return int(getattr(exc, "exit_code", ExitCode.BAD_INPUT))
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return int(ExitCode.INTERRUPTED)

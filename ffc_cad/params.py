@@ -6,11 +6,19 @@ model is always applied with the parameters it was trained with.
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, fields
 from enum import Enum
 from typing import Any
 
-__all__ = ["ThicknessSign", "KeypointSampler", "Params"]
+__all__ = ["ThicknessSign", "KeypointSampler", "LOCAL_DESCRIPTORS", "ParamsError", "Params"]
+
+#: the values of ``Params.local_descriptor``
+LOCAL_DESCRIPTORS: tuple[str, ...] = ("pfh", "fpfh")
+
+
+class ParamsError(ValueError):
+    """A parameter value out of its range or of the wrong type; ``str(err)`` is one line naming it."""
 
 
 class ThicknessSign(str, Enum):
@@ -66,6 +74,11 @@ class Params:
         orient_bins: bins of the orientation histogram of the proportion descriptor (an extension).
         th_weight: factor on the TH block of the combined vector.
         shape_weight: factor on the orientation-and-proportion block (0: the paper's [BoF | TH]).
+        bof_weight: factor on the BoF block of the combined vector (0: TH only).
+        codebook_n_init: k-means restarts of the BoF codebook (the lowest inertia is kept).
+
+    Raises:
+        ParamsError: on construction, a value out of range or of the wrong type (see :meth:`check`).
     """
 
     target_edge_mm: float = 0.5
@@ -94,6 +107,51 @@ class Params:
     # steadier with a 600-feature training set
     th_weight: float = 1.0
     shape_weight: float = 2.0
+    bof_weight: float = 1.0
+    codebook_n_init: int = 2
+
+    def __post_init__(self) -> None:
+        # enums given by value ("air") become members; anything else is refused with one line
+        for name, enum in (("th_sign", ThicknessSign), ("keypoint_sampler", KeypointSampler)):
+            value = getattr(self, name)
+            if not isinstance(value, enum):
+                try:
+                    object.__setattr__(self, name, enum(value))
+                except (ValueError, TypeError):
+                    choices = ", ".join(m.value for m in enum)
+                    raise ParamsError(f"{name} must be one of {choices}, got {value!r}") from None
+        if isinstance(self.pfh_bins, list):
+            object.__setattr__(self, "pfh_bins", tuple(self.pfh_bins))
+        self.check()
+
+    def check(self) -> None:
+        """Validate every field (called on construction).
+
+        Raises:
+            ParamsError: the first bad field, with a one-line reason.
+        """
+        for name, lo in _INT_MIN.items():
+            _check_int(name, getattr(self, name), lo)
+        for name, (lo, strict) in _FLOAT_MIN.items():
+            _check_float(name, getattr(self, name), lo, strict)
+        if not isinstance(self.pfh_euclidean_fallback, bool):
+            raise ParamsError(f"pfh_euclidean_fallback must be true or false, got {self.pfh_euclidean_fallback!r}")
+        if self.local_descriptor not in LOCAL_DESCRIPTORS:
+            raise ParamsError(f"local_descriptor must be one of {', '.join(LOCAL_DESCRIPTORS)}, "
+                              f"got {self.local_descriptor!r}")
+        bins = self.pfh_bins
+        if not isinstance(bins, tuple) or len(bins) != 3:
+            raise ParamsError(f"pfh_bins must be three bin counts (alpha, phi, theta), got {bins!r}")
+        for b in bins:
+            _check_int("pfh_bins", b, 1)
+        if self.orient_bins % 2 == 0:
+            # odd, so that walls (n.m = 0) fall in the middle of a bin, not on an edge
+            raise ParamsError(f"orient_bins must be odd, got {self.orient_bins}")
+        if self.min_vertices < self.min_keypoints:
+            raise ParamsError(f"min_vertices ({self.min_vertices}) must be at least min_keypoints "
+                              f"({self.min_keypoints})")
+        if self.bof_weight == 0 and self.th_weight == 0 and self.shape_weight == 0:
+            raise ParamsError("bof_weight, th_weight and shape_weight are all 0: the combined vector is empty")
 
     @property
     def pfh_dim(self) -> int:
@@ -112,16 +170,43 @@ class Params:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "Params":
-        """Inverse of :meth:`to_dict`; unknown keys raise ``ValueError``."""
+        """Inverse of :meth:`to_dict`.
+
+        Raises:
+            ParamsError: an unknown key, or a value :meth:`check` refuses.
+        """
         known = {f.name for f in fields(cls)}
         unknown = set(data) - known
         if unknown:
-            raise ValueError(f"unknown parameter(s): {', '.join(sorted(unknown))}")
-        kw = dict(data)
-        if "pfh_bins" in kw:
-            kw["pfh_bins"] = tuple(int(b) for b in kw["pfh_bins"])
-        if "th_sign" in kw:
-            kw["th_sign"] = ThicknessSign(kw["th_sign"])
-        if "keypoint_sampler" in kw:
-            kw["keypoint_sampler"] = KeypointSampler(kw["keypoint_sampler"])
-        return cls(**kw)
+            raise ParamsError(f"unknown parameter(s): {', '.join(sorted(unknown))}")
+        return cls(**data)
+
+
+#: integer fields and their smallest allowed value
+_INT_MIN: dict[str, int] = {
+    "vertices_per_keypoint": 1, "min_keypoints": 1, "min_vertices": 1, "kmeans_max_iter": 1, "n_words": 1,
+    "th_bins": 1, "k_neighbors": 1, "seed": 0, "kmeans_seed_sample": 1, "kmeans_lloyd_sample": 1,
+    "kmeans_polish_iter": 0, "orient_bins": 1, "codebook_n_init": 1,
+}
+#: float fields, their bound and whether the bound itself is excluded
+_FLOAT_MIN: dict[str, tuple[float, bool]] = {
+    "target_edge_mm": (0.0, True), "pfh_radius_mm": (0.0, True), "th_max_mm": (0.0, True),
+    "kmeans_tol": (0.0, False), "th_weight": (0.0, False), "shape_weight": (0.0, False), "bof_weight": (0.0, False),
+}
+_SEED_MAX = 2**32 - 1  # numpy / scikit-learn random states
+
+
+def _check_int(name: str, value: object, lo: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ParamsError(f"{name} must be an integer, got {value!r}")
+    if value < lo:
+        raise ParamsError(f"{name} must be at least {lo}, got {value}")
+    if name == "seed" and value > _SEED_MAX:
+        raise ParamsError(f"seed must be at most {_SEED_MAX}, got {value}")
+
+
+def _check_float(name: str, value: object, lo: float, strict: bool) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ParamsError(f"{name} must be a finite number, got {value!r}")
+    if value < lo or (strict and value == lo):
+        raise ParamsError(f"{name} must be {'greater than' if strict else 'at least'} {lo:g}, got {value:g}")

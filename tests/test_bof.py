@@ -18,7 +18,7 @@ def _features(seed: int = 0, n: int = 12, d: int = 8) -> list[np.ndarray]:
 
 def test_codebook_and_rows() -> None:
     X = _features()
-    bof = BagOfFeatures(n_words=4, random_state=0)
+    bof = BagOfFeatures(n_words=4, random_state=0, n_init=2)
     assert bof.fit(X) is bof
     assert bof.codebook_.shape == (4, 8) and bof.n_features_in_ == 8
     H = bof.transform(X)
@@ -30,7 +30,7 @@ def test_codebook_and_rows() -> None:
 
 def test_words_follow_clusters() -> None:
     X = _features()
-    bof = BagOfFeatures(n_words=4, random_state=0).fit(X)
+    bof = BagOfFeatures(n_words=4, random_state=0, n_init=2).fit(X)
     stacked = np.concatenate(X)
     words = bof.assign(stacked)
     assert len(np.unique(words)) == 4
@@ -41,14 +41,14 @@ def test_words_follow_clusters() -> None:
 
 def test_deterministic() -> None:
     X = _features(3)
-    a = BagOfFeatures(n_words=5, random_state=7).fit(X)
-    b = BagOfFeatures(n_words=5, random_state=7).fit(X)
+    a = BagOfFeatures(n_words=5, random_state=7, n_init=2).fit(X)
+    b = BagOfFeatures(n_words=5, random_state=7, n_init=2).fit(X)
     assert np.array_equal(a.codebook_, b.codebook_)
     assert np.array_equal(a.transform(X), b.transform(X))
 
 
 def test_contract_and_errors() -> None:
-    bof = BagOfFeatures(n_words=3)
+    bof = BagOfFeatures(n_words=3, random_state=0, n_init=2)
     assert bof.get_params() == {"n_words": 3, "random_state": 0, "n_init": 2}
     with pytest.raises(NotFittedError):
         bof.transform(_features())
@@ -57,4 +57,4 @@ def test_contract_and_errors() -> None:
     with pytest.raises(ValueError):
         bof.fit([np.zeros((5, 3)), np.zeros((5, 4))])
     with pytest.raises(ValueError):
-        BagOfFeatures(n_words=50).fit([np.zeros((5, 3))])
+        BagOfFeatures(n_words=50, random_state=0, n_init=2).fit([np.zeros((5, 3))])

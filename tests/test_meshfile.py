@@ -123,7 +123,7 @@ def test_degenerate_triangles_dropped(tmp_path: Path) -> None:
 def test_deterministic(tmp_path: Path) -> None:
     v, t = coarse_sphere()
     path = write_stl(tmp_path / "s.stl", v, t)
-    a, b = load_mesh_file(path), load_mesh_file(path)
+    a, b = load_mesh_file(path, 0.5), load_mesh_file(path, 0.5)
     assert np.array_equal(a.vertices, b.vertices) and np.array_equal(a.triangles, b.triangles)
 
 
@@ -141,12 +141,12 @@ def test_bad_files_raise_input_error_naming_the_file(tmp_path: Path) -> None:
     cases["unsupported"].write_text("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n")
     for text, path in cases.items():
         with pytest.raises(InputError, match=text) as info:
-            load_mesh_file(path)
+            load_mesh_file(path, 0.5)
         assert str(path) in str(info.value) and "\n" not in str(info.value)
 
 
 def test_all_degenerate_mesh_rejected(tmp_path: Path) -> None:
     path = write_obj(tmp_path / "flat.obj", np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0.0]]), np.array([[0, 1, 2]]))
     with pytest.raises(InputError, match="no usable triangles|no triangles") as info:
-        load_mesh_file(path)
+        load_mesh_file(path, 0.5)
     assert str(path) in str(info.value)

@@ -35,7 +35,7 @@ def _dataset(names: list[str], per: int, seed: int) -> tuple[list[FeatureDescrip
 @pytest.fixture(scope="module")
 def fitted() -> tuple[FeatureClassifier, list]:
     train, y = _dataset(["boss", "other", "rib"], per=4, seed=0)
-    clf = FeatureClassifier(n_words=6, th_weight=0.5, params=Params().to_dict())
+    clf = FeatureClassifier(Params(n_words=6, th_weight=0.5, k_neighbors=3, shape_weight=0.0))
     clf.fit(train, y, feature_ids=[f"part{i}/Face{i + 1}" for i in range(len(y))], metadata={"note": "toy"})
     test, _ = _dataset(["boss", "other", "rib"], per=3, seed=5)
     return clf, test
@@ -56,8 +56,8 @@ def _write(path: Path, members: dict[str, bytes]) -> Path:
 def test_round_trip(tmp_path: Path, fitted) -> None:
     clf, test = fitted
     path = tmp_path / "model.npz"
-    clf.save(path)
-    back = FeatureClassifier.load(path)
+    save_model(clf, path)
+    back = load_model(path)
     assert np.array_equal(back.predict(test), clf.predict(test))
     assert np.array_equal(back.votes(test), clf.votes(test))
     assert np.array_equal(back.bof_.codebook_, clf.bof_.codebook_)
@@ -65,8 +65,9 @@ def test_round_trip(tmp_path: Path, fitted) -> None:
     assert back.feature_ids_ == clf.feature_ids_ and back.metadata_ == {"note": "toy"}
     assert list(back.classes_) == ["boss", "other", "rib"]
     meta = json.loads(_members(path)["model.json"])
-    assert meta["format"] == "ffc-model" and meta["schema_version"] == 1
-    assert meta["n_words"] == 6 and meta["k_neighbors"] == 3 and meta["th"]["bins"] == 50
+    assert meta["format"] == "ffc-model" and meta["schema_version"] == 2
+    assert meta["params"] == clf.params_.to_dict()  # the parameters, stored once
+    assert not {"estimator", "n_words", "k_neighbors", "th"} & set(meta)
     assert meta["params"]["pfh_radius_mm"] == 2.5 and "ffc_cad" in meta["created_with"]
     with np.load(path, allow_pickle=False) as npz:  # .npz-compatible
         assert npz["vectors"].shape == (12, 56)
@@ -88,10 +89,16 @@ def _cases(good: dict[str, bytes]) -> dict[str, dict[str, bytes]]:
     cases["malformed JSON"] = {**good, "model.json": b"{not json"}
     cases["json not object"] = {**good, "model.json": b"[1, 2]"}
     cases["foreign format"] = {**good, "model.json": json.dumps({**meta, "format": "other-tool"}).encode()}
-    cases["schema 2"] = {**good, "model.json": json.dumps({**meta, "schema_version": 2}).encode()}
+    cases["schema 1"] = {**good, "model.json": json.dumps({**meta, "schema_version": 1}).encode()}
     no_classes = {k: v for k, v in meta.items() if k != "classes"}
     cases["missing classes"] = {**good, "model.json": json.dumps(no_classes).encode()}
-    cases["bad estimator"] = {**good, "model.json": json.dumps({**meta, "estimator": {"k_neighbors": "x"}}).encode()}
+    for name, value in (("th_sign", "bogus"), ("k_neighbors", 0), ("n_words", "x"), ("pfh_bins", [5, 5]),
+                        ("no_such_param", 1)):
+        bad = {**meta, "params": {**meta["params"], name: value}}
+        cases[f"bad param {name}"] = {**good, "model.json": json.dumps(bad).encode()}
+    cases["no params"] = {**good, "model.json": json.dumps({k: v for k, v in meta.items() if k != "params"}).encode()}
+    wrong_n_words = {**meta, "params": {**meta["params"], "n_words": 7}}  # valid, but not the codebook's size
+    cases["params do not fit arrays"] = {**good, "model.json": json.dumps(wrong_n_words).encode()}
     cases["missing array"] = {k: v for k, v in good.items() if k != "vectors.npy"}
     cases["truncated array"] = {**good, "codebook.npy": good["codebook.npy"][:60]}
     cases["not npy"] = {**good, "labels.npy": b"hello world"}
@@ -105,7 +112,7 @@ def _cases(good: dict[str, bytes]) -> dict[str, dict[str, bytes]]:
 def test_damaged_files_raise_model_error(tmp_path: Path, fitted) -> None:
     clf, _ = fitted
     good_path = tmp_path / "good.npz"
-    clf.save(good_path)
+    save_model(clf, good_path)
     good = _members(good_path)
     for name, members in _cases(good).items():
         path = _write(tmp_path / f"{name.replace(' ', '_')}.npz", members)
@@ -134,7 +141,7 @@ def test_missing_and_non_zip(tmp_path: Path) -> None:
 def test_pickle_never_loaded(tmp_path: Path, fitted, monkeypatch) -> None:
     clf, _ = fitted
     path = tmp_path / "m.npz"
-    clf.save(path)
+    save_model(clf, path)
     import pickle
 
     def boom(*a, **k):
@@ -162,7 +169,8 @@ def test_same_model_same_bytes(tmp_path) -> None:
                                rng.dirichlet(np.ones(50)), {}) for _ in range(6)]
     labels = ["boss", "rib", "other"] * 2
     a, b = tmp_path / "a.npz", tmp_path / "b.npz"
-    FeatureClassifier(n_words=3).fit(descs, labels).save(a)
+    p = Params(n_words=3, shape_weight=0.0)
+    save_model(FeatureClassifier(p).fit(descs, labels), a)
     time.sleep(2.1)  # a zip member time stamp has 2 s resolution
-    FeatureClassifier(n_words=3).fit(descs, labels).save(b)
+    save_model(FeatureClassifier(p).fit(descs, labels), b)
     assert a.read_bytes() == b.read_bytes()

@@ -8,7 +8,21 @@ from scipy.spatial import cKDTree
 
 from ffc_cad.descriptors.analytic import cylinder_shell, plane_grid, sphere
 from ffc_cad.descriptors.keypoints import sample_keypoints
-from ffc_cad.descriptors.pfh import pair_features, pfh_bin_index, pfh_descriptors, pfh_neighbourhoods
+from functools import partial
+
+from ffc_cad.descriptors import fpfh as _fpfh
+from ffc_cad.descriptors import pfh as _pfh
+from ffc_cad.descriptors.pfh import pair_features
+from ffc_cad.params import Params
+
+_P = Params()  # the method's settings come from Params only; tests bind its defaults
+pfh_bin_index = partial(_pfh.pfh_bin_index, bins=_P.pfh_bins)
+pfh_descriptors = partial(_pfh.pfh_descriptors, radius=_P.pfh_radius_mm, bins=_P.pfh_bins,
+                          euclidean_fallback=_P.pfh_euclidean_fallback)
+pfh_neighbourhoods = partial(_pfh.pfh_neighbourhoods, radius=_P.pfh_radius_mm,
+                             euclidean_fallback=_P.pfh_euclidean_fallback)
+fpfh_descriptors = partial(_fpfh.fpfh_descriptors, radius=_P.pfh_radius_mm, bins=_P.pfh_bins,
+                           euclidean_fallback=_P.pfh_euclidean_fallback)
 
 PLANE_BIN = (2 * 5 + 2) * 15 + 7
 
@@ -57,7 +71,7 @@ def _reference_pfh(v, n, members, bins=(5, 5, 15)) -> np.ndarray:
     swap = np.arccos(c1) > np.arccos(c2)
     s, t = np.where(swap, b, a), np.where(swap, a, b)
     alpha, phi, theta, valid = pair_features(v[s], n[s], v[t], n[t])
-    h = np.bincount(pfh_bin_index(alpha, phi, theta, bins)[valid], minlength=int(np.prod(bins))).astype(float)
+    h = np.bincount(pfh_bin_index(alpha, phi, theta, bins=bins)[valid], minlength=int(np.prod(bins))).astype(float)
     return h / h.sum()
 
 
@@ -159,7 +173,6 @@ def test_same_sign_tie_votes_half_each_orientation() -> None:
 
 
 def test_fpfh_plane_invariance_and_pcl_weighting() -> None:
-    from ffc_cad.descriptors.fpfh import fpfh_descriptors
 
     v, t, n = plane_grid(30, 30, 0.5)
     h = fpfh_descriptors(v, n, t, np.array([0, 435]))

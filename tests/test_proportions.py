@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 from ffc_cad.descriptors.analytic import cylinder_shell, plane_grid
-from ffc_cad.descriptors.proportions import proportion_descriptor
+from functools import partial
+
+from ffc_cad.descriptors import proportions
+from ffc_cad.params import Params
+
+# the method's settings come from Params only; tests bind its defaults
+proportion_descriptor = partial(proportions.proportion_descriptor, n_orient=Params().orient_bins)
 
 
 def _rotation(seed: int) -> np.ndarray:

@@ -7,8 +7,13 @@ import pytest
 
 from ffc_cad.descriptors.analytic import cylinder_shell, plane_grid, sphere
 from ffc_cad.descriptors.keypoints import sample_keypoints
-from ffc_cad.descriptors.thickness import thickness_histogram
-from ffc_cad.params import ThicknessSign
+from functools import partial
+
+from ffc_cad.descriptors import thickness
+from ffc_cad.params import Params, ThicknessSign
+
+_P = Params()  # the method's settings come from Params only; tests bind its defaults
+thickness_histogram = partial(thickness.thickness_histogram, bins=_P.th_bins, max_mm=_P.th_max_mm, sign=_P.th_sign)
 
 
 def _bin(d: float, bins: int = 50, max_mm: float = 60.0) -> int:

@@ -20,8 +20,8 @@ __all__ = ["fpfh_descriptors"]
 
 
 def fpfh_descriptors(vertices: np.ndarray, normals: np.ndarray, triangles: np.ndarray,
-                     keypoints: np.ndarray, *, radius: float = 2.5, bins: tuple[int, int, int] = (5, 5, 15),
-                     euclidean_fallback: bool = True, crack_tol: float | None = None) -> np.ndarray:
+                     keypoints: np.ndarray, *, radius: float, bins: tuple[int, int, int],
+                     euclidean_fallback: bool, crack_tol: float | None = None) -> np.ndarray:
     """FPFH of every key point (arguments as :func:`ffc_cad.descriptors.pfh.pfh_descriptors`).
 
     Returns:

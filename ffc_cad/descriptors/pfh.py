@@ -99,7 +99,7 @@ def _boundary_close_pairs(vertices: np.ndarray, edges: np.ndarray, counts: np.nd
 
 
 def pfh_neighbourhoods(vertices: np.ndarray, triangles: np.ndarray, keypoints: np.ndarray, *,
-                       radius: float = 2.5, euclidean_fallback: bool = True,
+                       radius: float, euclidean_fallback: bool,
                        crack_tol: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``V(p, r) ∪ {p}`` for every key point (see the module docstring).
 
@@ -196,7 +196,7 @@ def pair_features(ps: np.ndarray, ns: np.ndarray, pt: np.ndarray, nt: np.ndarray
 
 
 def pfh_bin_index(alpha: np.ndarray, phi: np.ndarray, theta: np.ndarray,
-                  bins: tuple[int, int, int] = (5, 5, 15)) -> np.ndarray:
+                  bins: tuple[int, int, int]) -> np.ndarray:
     """Flat histogram bin of each angle triple (formula in the module docstring): (q,) int64."""
     ba, bp, bt = bins
     ia = np.minimum((alpha * (ba / np.pi)).astype(np.int64), ba - 1)
@@ -279,7 +279,7 @@ def _vote(vc: list[np.ndarray], nc: list[np.ndarray], a: np.ndarray, b: np.ndarr
 
 
 def group_histograms(vertices: np.ndarray, normals: np.ndarray, offsets: np.ndarray, members: np.ndarray,
-                     bins: tuple[int, int, int] = (5, 5, 15), centres: np.ndarray | None = None) -> np.ndarray:
+                     bins: tuple[int, int, int], centres: np.ndarray | None = None) -> np.ndarray:
     """Normalised pair-feature histograms of vertex groups.
 
     Args:
@@ -319,8 +319,8 @@ def group_histograms(vertices: np.ndarray, normals: np.ndarray, offsets: np.ndar
 
 
 def pfh_descriptors(vertices: np.ndarray, normals: np.ndarray, triangles: np.ndarray,
-                    keypoints: np.ndarray, *, radius: float = 2.5, bins: tuple[int, int, int] = (5, 5, 15),
-                    euclidean_fallback: bool = True, crack_tol: float | None = None) -> np.ndarray:
+                    keypoints: np.ndarray, *, radius: float, bins: tuple[int, int, int],
+                    euclidean_fallback: bool, crack_tol: float | None = None) -> np.ndarray:
     """PFH of every key point.
 
     Args:

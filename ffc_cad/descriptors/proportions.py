@@ -33,7 +33,7 @@ def _span(x: np.ndarray) -> float:
     return float(hi - lo)
 
 
-def proportion_descriptor(points: np.ndarray, normals: np.ndarray, *, n_orient: int = 9) -> np.ndarray:
+def proportion_descriptor(points: np.ndarray, normals: np.ndarray, *, n_orient: int) -> np.ndarray:
     """Orientation histogram and proportions of a feature.
 
     Args:

@@ -21,8 +21,8 @@ __all__ = ["thickness_histogram"]
 _CHUNK = 1 << 16
 
 
-def thickness_histogram(points: np.ndarray, normals: np.ndarray, *, bins: int = 50, max_mm: float = 60.0,
-                        sign: ThicknessSign | str = ThicknessSign.MATERIAL) -> np.ndarray:
+def thickness_histogram(points: np.ndarray, normals: np.ndarray, *, bins: int, max_mm: float,
+                        sign: ThicknessSign | str) -> np.ndarray:
     """Thickness histogram of the key points.
 
     Args:

@@ -32,29 +32,17 @@ __all__ = ["SCHEMA", "N_WORDS_GRID", "TH_WEIGHTS", "th_variant_key", "th_variant
 SCHEMA = "ffc-evaluation/1"
 
 
-def _classifier_kwargs(cls: type, params: Params) -> dict[str, Any]:
-    """Constructor arguments of the shipped classifier that the parameters define."""
-    import inspect
-
-    want = {"n_words": params.n_words, "k_neighbors": params.k_neighbors, "random_state": params.seed,
-            "th_weight": params.th_weight, "shape_weight": params.shape_weight, "params": params.to_dict()}
-    accepted = inspect.signature(cls.__init__).parameters
-    return {k: v for k, v in want.items() if k in accepted}
-
-
 def _shipped(data: EvalData, folds: Sequence[Fold], params: Params) -> dict[str, Any] | None:
     """The shipped ``FeatureClassifier`` fitted per fold on the training descriptors (its own codebook)."""
-    try:
-        from ffc_cad.learning.classifier import FeatureClassifier
-    except ImportError:
-        return None
+    from ffc_cad.learning.classifier import FeatureClassifier
+
     if data.descriptors is None:
         return None
     y = np.asarray(data.labels, dtype=object)
     pred = np.empty(len(y), dtype=object)
     fit_s = pred_s = 0.0
     for f in folds:
-        clf = FeatureClassifier(**_classifier_kwargs(FeatureClassifier, params))
+        clf = FeatureClassifier(params)
         t0 = time.perf_counter()
         clf.fit([data.descriptors[i] for i in f.train], [data.labels[i] for i in f.train])
         t1 = time.perf_counter()

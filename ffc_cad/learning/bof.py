@@ -39,10 +39,30 @@ class BagOfFeatures(TransformerMixin, BaseEstimator):
         n_features_in_: d.
     """
 
-    def __init__(self, n_words: int = 10, random_state: int = 0, n_init: int = 2) -> None:
+    def __init__(self, n_words: int, random_state: int, n_init: int) -> None:
         self.n_words = n_words
         self.random_state = random_state
         self.n_init = n_init
+
+    @classmethod
+    def from_codebook(cls, codebook: np.ndarray, random_state: int, n_init: int) -> "BagOfFeatures":
+        """A fitted transformer from stored words.
+
+        Args:
+            codebook: (n_words, d) float word centroids.
+            random_state: the seed it was fitted with (kept for ``get_params``).
+            n_init: the restarts it was fitted with.
+
+        Returns:
+            The fitted :class:`BagOfFeatures`.
+        """
+        codebook = np.asarray(codebook, dtype=np.float64)
+        if codebook.ndim != 2 or len(codebook) == 0:
+            raise ValueError("a codebook must be a non-empty (n_words, d) array")
+        bof = cls(n_words=len(codebook), random_state=random_state, n_init=n_init)
+        bof.codebook_ = codebook
+        bof.n_features_in_ = codebook.shape[1]
+        return bof
 
     def fit(self, X: Sequence[np.ndarray], y: object = None) -> "BagOfFeatures":
         """k-means over all stacked descriptors.

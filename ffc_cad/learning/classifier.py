@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
@@ -11,6 +10,8 @@ from sklearn.neighbors import NearestNeighbors
 from sklearn.utils.validation import check_is_fitted
 
 from ffc_cad.learning.bof import BagOfFeatures
+from ffc_cad.learning.vectors import combined_vectors, vector_width
+from ffc_cad.params import Params
 
 if TYPE_CHECKING:
     from ffc_cad.descriptors import FeatureDescriptor
@@ -28,17 +29,12 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
     each give one vote; the majority wins. A tie between classes goes to the tied class whose
     nearest member among the neighbours comes first (is closest), so the result is deterministic.
 
+    Every setting (N_w, K_N, block weights, codebook seed and restarts) comes from one
+    :class:`~ffc_cad.params.Params`, the same object that the descriptors were computed with and
+    that the model file stores; ``clone`` and ``get_params``/``set_params`` work on it.
+
     Args:
-        n_words: N_w of the BoF codebook.
-        k_neighbors: K_N of the vote (capped at the training set size).
-        th_weight: factor on the TH part of the combined vector (0: BoF only).
-        bof_weight: factor on the BoF part (0: TH only).
-        shape_weight: factor on the orientation-and-proportion block
-            (:mod:`ffc_cad.descriptors.proportions`, an extension beyond the paper); 0 leaves it out
-            (the paper's vector).
-        random_state: seed of the codebook k-means.
-        n_init: codebook k-means restarts.
-        params: descriptor parameters (``Params.to_dict()``) carried into the model file.
+        params: the method parameters (None: the documented defaults, ``Params()``).
 
     Attributes:
         bof_: the fitted :class:`BagOfFeatures` (absent after :meth:`fit_vectors` alone).
@@ -49,17 +45,63 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
         metadata_: dict, free training metadata saved with the model.
     """
 
-    def __init__(self, n_words: int = 10, k_neighbors: int = 3, th_weight: float = 1.0, bof_weight: float = 1.0,
-                 random_state: int = 0, n_init: int = 2, params: dict | None = None,
-                 shape_weight: float = 0.0) -> None:
-        self.n_words = n_words
-        self.k_neighbors = k_neighbors
-        self.th_weight = th_weight
-        self.bof_weight = bof_weight
-        self.random_state = random_state
-        self.n_init = n_init
+    def __init__(self, params: Params | None = None) -> None:
         self.params = params
-        self.shape_weight = shape_weight
+
+    @property
+    def params_(self) -> Params:
+        """The parameters in force: ``params``, or the defaults when it is None."""
+        if self.params is None:
+            return Params()
+        if not isinstance(self.params, Params):
+            raise TypeError(f"params must be a Params, got {type(self.params).__name__}")
+        return self.params
+
+    @classmethod
+    def from_arrays(cls, params: Params, codebook: np.ndarray, vectors: np.ndarray, labels: np.ndarray,
+                    classes: Sequence[str], feature_ids: Sequence[str] | None = None,
+                    metadata: dict[str, Any] | None = None) -> "FeatureClassifier":
+        """A fitted classifier from its stored parts (what a model file holds).
+
+        Args:
+            params: the parameters it was trained with.
+            codebook: (n_words, d_pfh) float visual words.
+            vectors: (n, d) float training vectors, d = n_words + th_bins (+ shape block).
+            labels: (n,) int class index of each training vector.
+            classes: the class names, indexed by ``labels``.
+            feature_ids: one id per training vector (default "0", "1", ...).
+            metadata: free training metadata.
+
+        Returns:
+            The fitted classifier (predicts like the one that was saved).
+
+        Raises:
+            ValueError: shapes or types that do not fit together or do not fit ``params``.
+        """
+        codebook = np.asarray(codebook)
+        vectors = np.asarray(vectors)
+        labels = np.asarray(labels)
+        n = len(vectors) if vectors.ndim == 2 else 0
+        if not (codebook.ndim == 2 and codebook.dtype.kind == "f" and codebook.shape == (params.n_words, params.pfh_dim)):
+            raise ValueError(f"codebook must be (n_words, {params.pfh_dim}) = ({params.n_words}, {params.pfh_dim}) "
+                             f"float, got {codebook.shape} {codebook.dtype}")
+        if not (vectors.ndim == 2 and vectors.dtype.kind == "f" and n > 0):
+            raise ValueError("training vectors must be a non-empty (n, d) float array")
+        want = vector_width(params)
+        if vectors.shape[1] != want:
+            raise ValueError(f"training vectors have {vectors.shape[1]} columns, the parameters give {want}")
+        if not (labels.shape == (n,) and labels.dtype.kind in "iu" and len(classes) > 0
+                and int(labels.min()) >= 0 and int(labels.max()) < len(classes)):
+            raise ValueError("labels must be (n,) integer indices into classes")
+        clf = cls(params)
+        clf.bof_ = BagOfFeatures.from_codebook(codebook.astype(np.float64), random_state=params.seed,
+                                               n_init=params.codebook_n_init)
+        clf._set_database(vectors.astype(np.float64), labels.astype(np.int64), np.asarray([str(c) for c in classes]))
+        clf.feature_ids_ = [str(i) for i in (feature_ids if feature_ids is not None else range(n))]
+        if len(clf.feature_ids_) != n:
+            raise ValueError("feature_ids and training vectors differ in length")
+        clf.metadata_ = dict(metadata or {})
+        return clf
 
     # -- descriptor level ------------------------------------------------------------------------
     def fit(self, descriptors: Sequence["FeatureDescriptor"], labels: Sequence[str],
@@ -80,8 +122,9 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
         """
         if len(descriptors) != len(labels):
             raise ValueError("descriptors and labels differ in length")
-        self.bof_ = BagOfFeatures(n_words=self.n_words, random_state=self.random_state,
-                                  n_init=self.n_init).fit([d.pfh for d in descriptors])
+        p = self.params_
+        self.bof_ = BagOfFeatures(n_words=p.n_words, random_state=p.seed,
+                                  n_init=p.codebook_n_init).fit([d.pfh for d in descriptors])
         self.fit_vectors(self.transform(descriptors), labels)
         self.feature_ids_ = [str(i) for i in (feature_ids if feature_ids is not None else range(len(labels)))]
         if len(self.feature_ids_) != len(labels):
@@ -105,29 +148,11 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
         bof = self.bof_.transform([d.pfh for d in descriptors])
         th = np.vstack([np.asarray(d.th, dtype=np.float64) for d in descriptors])
         shape = None
-        if self.shape_weight:
+        if self.params_.shape_weight:
             if any(getattr(d, "shape", None) is None for d in descriptors):
                 raise ValueError("shape_weight is set but a descriptor has no shape block")
             shape = np.vstack([np.asarray(d.shape, dtype=np.float64) for d in descriptors])
-        return self.combine(bof, th, shape)
-
-    def combine(self, bof: np.ndarray, th: np.ndarray, shape: np.ndarray | None = None) -> np.ndarray:
-        """``[bof_weight * bof | th_weight * th | shape_weight * shape]``.
-
-        Args:
-            bof: (n, n_words) word histograms.
-            th: (n, n_th) thickness histograms.
-            shape: (n, n_shape) proportion blocks; used only when ``shape_weight`` is not 0.
-
-        Returns:
-            (n, d) float64 combined vectors.
-        """
-        blocks = [self.bof_weight * np.asarray(bof, np.float64), self.th_weight * np.asarray(th, np.float64)]
-        if self.shape_weight:
-            if shape is None:
-                raise ValueError("shape_weight is set: the shape block is needed")
-            blocks.append(self.shape_weight * np.asarray(shape, np.float64))
-        return np.hstack(blocks)
+        return combined_vectors(self.params_, bof, th, shape)
 
     def predict(self, descriptors: Sequence["FeatureDescriptor"]) -> np.ndarray:
         """Class label of each feature: (n,) str array."""
@@ -159,7 +184,8 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
         self.labels_ = label_idx
         self.classes_ = np.asarray(classes, dtype=str)
         self.n_features_in_ = vectors.shape[1]
-        self.nn_ = NearestNeighbors(n_neighbors=min(self.k_neighbors, len(vectors)), algorithm="brute").fit(vectors)
+        k = min(self.params_.k_neighbors, len(vectors))
+        self.nn_ = NearestNeighbors(n_neighbors=k, algorithm="brute").fit(vectors)
 
     @staticmethod
     def _check_label(label: object) -> str:
@@ -214,17 +240,3 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
         if np.shape(votes) != (len(vectors), len(self.classes_)):
             raise ValueError("votes must be (n, n_classes) for the n vectors")
         return self.predict_vectors(vectors)
-
-    # -- model files -----------------------------------------------------------------------------
-    def save(self, path: str | Path) -> None:
-        """Write the model file (see :func:`ffc_cad.learning.modelio.save_model`)."""
-        from ffc_cad.learning.modelio import save_model
-
-        save_model(self, path)
-
-    @classmethod
-    def load(cls, path: str | Path) -> "FeatureClassifier":
-        """Read a model file (see :func:`ffc_cad.learning.modelio.load_model`)."""
-        from ffc_cad.learning.modelio import load_model
-
-        return load_model(path)

@@ -1,12 +1,14 @@
 """Model files: a ZIP (``.npz``-compatible) of ``model.json`` and ``.npy`` arrays. Never pickle.
 
 Members:
-    ``model.json``: ``{"format": "ffc-model", "schema_version": 1, "created_with": {...},
-    "estimator": {constructor parameters}, "params": descriptor params or null, "classes": [...],
-    "n_words": N_w, "k_neighbors": K_N, "th": {"bins", "max_mm", "sign", "weight"}, "n_train": n,
+    ``model.json``: ``{"format": "ffc-model", "schema_version": 2, "created_with": {...},
+    "params": {every field of Params, once}, "classes": [...], "n_train": n,
     "training": {"feature_ids": [...], "metadata": {...}}}``
-    ``codebook.npy``: (n_words, d_pfh) float64; ``vectors.npy``: (n, n_words + n_th) float64;
+    ``codebook.npy``: (n_words, d_pfh) float64; ``vectors.npy``: (n, d) float64 combined vectors;
     ``labels.npy``: (n,) int64 indices into ``classes``.
+
+The parameters are validated on reading (:class:`ffc_cad.params.Params`), and the arrays must fit
+them: a model file with ``th_sign: "bogus"`` or a codebook of the wrong size is refused.
 
 Reading uses :mod:`zipfile` and ``np.load(allow_pickle=False)``: a stranger's model file cannot run
 code. Every problem raises :class:`ffc_cad.errors.ModelError` naming the file.
@@ -27,11 +29,12 @@ from ffc_cad.errors import ModelError
 from ffc_cad.fileio import atomic_output
 from ffc_cad.learning.bof import BagOfFeatures
 from ffc_cad.learning.classifier import FeatureClassifier
+from ffc_cad.params import Params
 
 __all__ = ["FORMAT", "SCHEMA_VERSION", "save_model", "load_model"]
 
 FORMAT = "ffc-model"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 _ARRAYS = ("codebook", "vectors", "labels")
 _NPY_MAGIC = b"\x93NUMPY"
 
@@ -64,18 +67,12 @@ def save_model(clf: FeatureClassifier, path: str | Path) -> None:
     """
     if not hasattr(clf, "bof_") or not hasattr(clf, "vectors_"):
         raise ValueError("only a classifier fitted on descriptors (with a codebook) can be saved")
-    params = clf.params or {}
     meta: dict[str, Any] = {
         "format": FORMAT,
         "schema_version": SCHEMA_VERSION,
         "created_with": {"ffc_cad": _version(), "numpy": np.__version__, "scikit-learn": sklearn.__version__},
-        "estimator": clf.get_params(deep=False),
-        "params": clf.params,
+        "params": clf.params_.to_dict(),
         "classes": [str(c) for c in clf.classes_],
-        "n_words": int(clf.bof_.codebook_.shape[0]),
-        "k_neighbors": int(clf.k_neighbors),
-        "th": {"bins": int(clf.vectors_.shape[1] - clf.bof_.codebook_.shape[0]), "max_mm": params.get("th_max_mm"),
-               "sign": params.get("th_sign"), "weight": float(clf.th_weight)},
         "n_train": int(len(clf.vectors_)),
         "training": {"feature_ids": list(clf.feature_ids_), "metadata": clf.metadata_},
     }
@@ -158,32 +155,20 @@ def load_model(path: str | Path) -> FeatureClassifier:
 
 
 def _build(meta: dict[str, Any], arrays: dict[str, np.ndarray], path: Path) -> FeatureClassifier:
+    raw, classes, training = meta.get("params"), meta.get("classes"), meta.get("training") or {}
+    if not isinstance(raw, dict):
+        raise ModelError("malformed model.json: no parameters", path)
+    if not isinstance(classes, list) or not classes or not all(isinstance(c, str) and c for c in classes):
+        raise ModelError("malformed model.json: classes must be a non-empty list of names", path)
+    if not isinstance(training, dict):
+        raise ModelError("malformed model.json: training must be an object", path)
     try:
-        classes = [str(c) for c in meta["classes"]]
-        n_words = int(meta["n_words"])
-        est = dict(meta.get("estimator") or {})
-        training = meta.get("training") or {}
-    except (KeyError, TypeError, ValueError) as err:
-        raise ModelError(f"malformed model.json (missing or bad field {err})", path) from None
-    codebook, vectors, labels = arrays["codebook"], arrays["vectors"], arrays["labels"]
-    n = len(vectors) if vectors.ndim == 2 else -1
-    ok = (codebook.ndim == 2 and codebook.shape[0] == n_words and codebook.dtype.kind == "f"
-          and vectors.ndim == 2 and vectors.shape[1] > n_words and vectors.dtype.kind == "f" and n > 0
-          and labels.shape == (n,) and labels.dtype.kind in "iu" and len(classes) > 0
-          and int(labels.min()) >= 0 and int(labels.max()) < len(classes))
-    if not ok:
-        raise ModelError("damaged model file: arrays have inconsistent shapes or types", path)
-    known = FeatureClassifier().get_params(deep=False)
+        params = Params.from_dict(raw)
+    except (ValueError, TypeError) as err:
+        raise ModelError(f"invalid parameters in model.json: {err}", path) from None
     try:
-        clf = FeatureClassifier(**{k: v for k, v in est.items() if k in known})
-        clf.n_words = n_words
-        bof = BagOfFeatures(n_words=n_words, random_state=clf.random_state, n_init=clf.n_init)
-        bof.codebook_ = codebook.astype(np.float64)
-        bof.n_features_in_ = codebook.shape[1]
-        clf.bof_ = bof
-        clf._set_database(vectors.astype(np.float64), labels.astype(np.int64), np.asarray(classes, dtype=str))
-        clf.feature_ids_ = [str(i) for i in training.get("feature_ids", range(n))]
-        clf.metadata_ = dict(training.get("metadata") or {})
-    except (TypeError, ValueError, AttributeError) as err:  # sklearn's InvalidParameterError is a ValueError
-        raise ModelError(f"malformed model.json ({err})", path) from None
-    return clf
+        return FeatureClassifier.from_arrays(params, arrays["codebook"], arrays["vectors"], arrays["labels"], classes,
+                                             feature_ids=training.get("feature_ids"),
+                                             metadata=training.get("metadata"))
+    except (TypeError, ValueError) as err:
+        raise ModelError(f"damaged model file: {err}", path) from None

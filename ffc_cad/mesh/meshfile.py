@@ -77,7 +77,7 @@ def _clean(vertices: np.ndarray, triangles: np.ndarray) -> tuple[np.ndarray, np.
     return v[used], inverse.reshape(-1, 3)
 
 
-def load_mesh_file(path: str | Path, target_edge_mm: float = 0.5) -> SurfaceMesh:
+def load_mesh_file(path: str | Path, target_edge_mm: float) -> SurfaceMesh:
     """Read an STL, OBJ or PLY mesh as a dense, outward-oriented :class:`SurfaceMesh`.
 
     Duplicate vertices are merged and degenerate triangles dropped; the mesh is remeshed with
