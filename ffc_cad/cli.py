@@ -41,11 +41,19 @@ def _progress_printer(label: str) -> Callable[[int, int, str], None] | None:
 
 
 def _out_path(value: str | None) -> Path | None:
+    """An output that may go to stdout: None for ``-`` (or not given), else a checked path."""
     if value is None or value == "-":
         return None
     p = Path(value)
     check_writable(p)
     return p
+
+
+def _file_path(value: str | None, option: str) -> Path | None:
+    """An output that must be a file (a STEP, a model): ``-`` is refused before any work."""
+    if value == "-":
+        raise InputError(f"{option} -: this output cannot go to stdout; give a file name")
+    return _out_path(value)
 
 
 #: ``ffc train`` / ``ffc evaluate`` options -> Params fields
@@ -72,7 +80,7 @@ def cmd_classify(args: argparse.Namespace) -> int:
 
     part = Path(args.part)
     report_path = _out_path(args.report)
-    step_path = _out_path(args.out)
+    step_path = _file_path(args.out, "--out")
     for p in (report_path, step_path):
         if p is not None and p.resolve() == part.resolve():
             raise InputError("an output path is the input file (the input is never overwritten)", p)
@@ -108,7 +116,7 @@ def cmd_train(args: argparse.Namespace) -> int:
 
     params = _params_from_args(Params(), args)
     workers = _workers(args)
-    out = _out_path(args.out)
+    out = _file_path(args.out, "--out")
     clf = api.train(args.dataset, params=params, out=out, progress=_progress_printer("describing"), workers=workers)
     for fid, reason in clf.metadata_.get("skipped", []):
         print(f"warning: left out {fid}: {reason}", file=sys.stderr)
@@ -129,6 +137,7 @@ def cmd_synth(args: argparse.Namespace) -> int:
         families=args.families,
         preset=args.preset,
         gallery=args.gallery,
+        overwrite=args.overwrite,
     )
     feats = ", ".join(f"{k} {v}" for k, v in sorted(summary.features.items()))
     print(
@@ -188,7 +197,7 @@ def cmd_label(args: argparse.Namespace) -> int:
     from ffc_cad.featuremap import load_feature_map
 
     part_path = Path(args.part)
-    out = _out_path(args.out)
+    out = _file_path(args.out, "--out")
     if out is not None and part_path.exists() and out.resolve() == part_path.resolve():
         raise InputError("the output path is the input file (the input is never overwritten)", out)
     fmap = load_feature_map(args.features)
@@ -284,6 +293,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--families", nargs="+", metavar="FAMILY", help="restrict to these feature families")
     p.add_argument("--preset", choices=["paper-like", "large"], help="a benchmark dataset: paper-like = 75 boss / 87 rib / 23 other, large = 200 each")
     p.add_argument("--gallery", action="store_true", help="also write gallery.png")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an earlier ffc synth output in OUT_DIR (otherwise OUT_DIR must be new or empty)")
     p.set_defaults(func=cmd_synth)
 
     p = sub.add_parser("evaluate", help="cross-validate on a labelled dataset (the paper's Tables 2-3, Fig. 10)")

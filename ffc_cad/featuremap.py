@@ -169,6 +169,8 @@ def load_feature_map(path: str | Path) -> FeatureMap:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise InputError(f"malformed JSON at line {exc.lineno} column {exc.colno}: {exc.msg}", p) from None
+    except RecursionError:
+        raise InputError("malformed JSON: nested too deeply", p) from None
     return feature_map_from_dict(data, p)
 
 

@@ -9,7 +9,7 @@ import contextlib
 import os
 import tempfile
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import Iterator
 
 from ffc_cad.errors import OutputError
 
@@ -32,6 +32,13 @@ def check_writable(path: Path) -> None:
         raise OutputError("output folder is not writable", path)
     if path.exists() and not os.access(path, os.W_OK):
         raise OutputError("output file is not writable", path)
+    # access() says yes to root and knows nothing of /proc or read-only mounts: try a file there
+    try:
+        fd, probe = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".probe", dir=parent)
+    except OSError as exc:
+        raise OutputError(f"cannot write in the output folder ({exc.strerror or exc.__class__.__name__})", path) from None
+    os.close(fd)
+    os.unlink(probe)
 
 
 @contextlib.contextmanager
@@ -39,13 +46,19 @@ def atomic_output(path: Path, suffix: str = "") -> Iterator[Path]:
     """Yield a temporary path beside ``path``; on success rename it to ``path``, else delete it."""
     path = Path(path)
     check_writable(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix or path.suffix, dir=path.parent or ".")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix or path.suffix, dir=path.parent or ".")
+    except OSError as exc:
+        raise OutputError(f"cannot write in the output folder ({exc.strerror or exc.__class__.__name__})", path) from None
     os.close(fd)
     tmp_path = Path(tmp)
     try:
         yield tmp_path
         os.chmod(tmp_path, 0o644)
-        os.replace(tmp_path, path)
+        try:
+            os.replace(tmp_path, path)
+        except OSError as exc:
+            raise OutputError(f"cannot write the output file ({exc.strerror or exc.__class__.__name__})", path) from None
     except BaseException:
         with contextlib.suppress(OSError):
             tmp_path.unlink()
@@ -59,9 +72,3 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
 
 def atomic_write_text(path: Path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
-
-
-def atomic_write_with(path: Path, writer: Callable[[Path], None]) -> None:
-    """Call ``writer(tmp_path)`` and move the result into place atomically."""
-    with atomic_output(path) as tmp:
-        writer(tmp)

@@ -13,10 +13,10 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable, Sequence
+from typing import Callable, Sequence
 
 from ffc_cad.errors import InputError
-from ffc_cad.featuremap import Feature, FeatureMap, load_feature_map
+from ffc_cad.featuremap import Feature, load_feature_map
 from ffc_cad.mesh.surface import SurfaceMesh
 from ffc_cad.params import Params
 
@@ -219,10 +219,3 @@ def describe_dataset(
             for i, res in enumerate(pool.map(_describe_map, jobs)):
                 _collect(i, res)
     return result
-
-
-def iter_labelled(maps: Iterable[FeatureMap]) -> Iterable[tuple[FeatureMap, Feature]]:
-    for fmap in maps:
-        for feat in fmap.features:
-            if feat.label is not None:
-                yield fmap, feat

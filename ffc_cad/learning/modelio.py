@@ -142,6 +142,8 @@ def load_model(path: str | Path) -> FeatureClassifier:
                 meta = json.loads(zf.read("model.json").decode("utf-8"))
             except (ValueError, UnicodeDecodeError) as err:
                 raise ModelError(f"malformed model.json ({err})", path) from None
+            except RecursionError:
+                raise ModelError("malformed model.json (nested too deeply)", path) from None
             if not isinstance(meta, dict) or meta.get("format") != FORMAT:
                 fmt = meta.get("format") if isinstance(meta, dict) else None
                 raise ModelError(f"foreign model format {fmt!r} (expected {FORMAT!r})", path)

@@ -15,11 +15,10 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from ffc_cad.errors import InputError, OutputError
-from ffc_cad.featuremap import make_feature_map, save_feature_map
-from ffc_cad.fileio import atomic_output, atomic_write_text
+from ffc_cad.fileio import atomic_write_text
 from ffc_cad.synth.assemble import BuiltPart, build_part
-from ffc_cad.synth.history import HistoryError
-from ffc_cad.synth.stepio import match_faces, write_step
+from ffc_cad.synth.attempt import attempt_part, part_rng
+from ffc_cad.synth.outdir import prepare_output_dir
 from ffc_cad.synth.types import Family, Label
 from ffc_cad.synth.worker import Worker
 
@@ -87,11 +86,6 @@ class DatasetSummary:
             "seconds_per_feature": round(self.seconds_per_feature, 3), "gallery": self.gallery,
             "records": [r.__dict__ for r in self.records],
         }
-
-
-def part_rng(seed: int, index: int, attempt: int) -> np.random.Generator:
-    """The generator of part ``index`` (0-based), rebuild ``attempt``: independent of every other part."""
-    return np.random.default_rng(np.random.SeedSequence([int(seed) & 0xFFFFFFFF, int(seed) >> 32, index, attempt]))
 
 
 def _check_args(count: int | None, seed: int, families: Iterable[str | Family] | None, preset: str | Preset | None
@@ -165,30 +159,6 @@ def make_part(family: Family | str, seed: int, index: int, labels: Sequence[Labe
     return built
 
 
-def _attempt(family: Family, seed: int, index: int, attempt: int, want: list[Label] | None, must_fit: bool,
-             out: Path, stem: str) -> tuple[str, dict[str, object]]:
-    """One build-and-write attempt.
-
-    Returns:
-        ("ok", info), ("missing", {}) when ``must_fit`` and a request did not fit, ("failed", {"error"})
-        after a kernel failure (retry), or ("output-error", {"error"}) when the file cannot be written.
-    """
-    try:
-        built = build_part(family, part_rng(seed, index, attempt), want)
-    except HistoryError as exc:
-        return "failed", {"error": str(exc)}
-    if must_fit and built.params["missing"]:
-        return "missing", {}
-    try:
-        got = _write_part(built, out, stem)
-    except ValueError as exc:
-        return "failed", {"error": str(exc)}
-    except OutputError as exc:
-        return "output-error", {"error": str(exc)}
-    return "ok", {"labels": got, "missing": list(built.params["missing"]), "kinds": _kinds(built),
-                  "params": _params(built)}
-
-
 def _build_and_write(worker: "Worker | None", family: Family, seed: int, index: int, want: list[Label] | None,
                      last: bool, out: Path, stem: str) -> dict[str, object]:
     """Build and write one part, moving to the next attempt's draws when the kernel fails or crashes,
@@ -205,7 +175,7 @@ def _build_and_write(worker: "Worker | None", family: Family, seed: int, index: 
     for attempt in range(attempts):
         must_fit = last and want is not None and attempt < attempts - 1
         args = (family, seed, index, attempt, want, must_fit, out, stem)
-        status, info = worker.run(*args) if worker is not None else _attempt(*args)
+        status, info = worker.run(*args) if worker is not None else attempt_part(*args)
         if status == "ok":
             info["attempt"] = attempt
             return info
@@ -216,75 +186,9 @@ def _build_and_write(worker: "Worker | None", family: Family, seed: int, index: 
     raise RuntimeError(f"part {index + 1} ({family.value}) failed {attempts} times: {'; '.join(errors[-3:])}")
 
 
-def _kinds(built: BuiltPart) -> dict[str, str]:
-    """Feature id (as in the map) -> kind, numbering features of each label in construction order."""
-    seen: Counter[str] = Counter()
-    out: dict[str, str] = {}
-    for k in sorted(built.feature_faces()):
-        spec = built.features[k - 1].spec
-        seen[spec.label.value] += 1
-        out[f"{spec.label.value}-{seen[spec.label.value]}"] = spec.kind.value
-    return out
-
-
-def _params(built: BuiltPart) -> dict[str, dict[str, object]]:
-    """Feature id -> its sampled parameters (surface, sizes, draft, hole, fillets actually applied)."""
-    seen: Counter[str] = Counter()
-    out: dict[str, dict[str, object]] = {}
-    for k in sorted(built.feature_faces()):
-        pf = built.features[k - 1]
-        seen[pf.spec.label.value] += 1
-        clean: dict[str, object] = {"surface": pf.surface}
-        for key, v in pf.spec.params.items():
-            if isinstance(v, (bool, np.bool_)):
-                clean[key] = bool(v)
-            elif isinstance(v, (int, np.integer)):
-                clean[key] = int(v)
-            elif isinstance(v, (float, np.floating)):
-                clean[key] = round(float(v), 4)
-            else:
-                clean[key] = str(v)
-        out[f"{pf.spec.label.value}-{seen[pf.spec.label.value]}"] = clean
-    return out
-
-
-def _prepare_dir(out_dir: str | os.PathLike[str]) -> Path:
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise OutputError("output path exists and is not a folder", out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise OutputError(f"cannot create output folder ({exc.strerror or exc.__class__.__name__})", out) from None
-    if not os.access(out, os.W_OK | os.X_OK):
-        raise OutputError("output folder is not writable", out)
-    return out
-
-
-def _write_part(built: BuiltPart, out: Path, stem: str) -> dict[str, int]:
-    step_path = out / f"{stem}.step"
-    with atomic_output(step_path) as tmp:
-        write_step(built.labelled.shape, tmp, stem)
-        index, _ = match_faces(built.labelled.shape, tmp)
-    owner = built.labelled.owner
-    faces: dict[int, list[int]] = {}
-    for face_no, mem_i in enumerate(index, start=1):
-        k = owner[mem_i]
-        if k:
-            faces.setdefault(k, []).append(face_no)
-    per_label: Counter[str] = Counter()
-    triples = []
-    for k in sorted(faces):
-        label = built.features[k - 1].spec.label.value
-        per_label[label] += 1
-        triples.append((f"{label}-{per_label[label]}", sorted(faces[k]), label))
-    save_feature_map(make_feature_map(step_path.name, triples), out / f"{stem}.features.json")
-    return dict(per_label)
-
-
 def generate_dataset(out_dir: str | os.PathLike[str], count: int | None, seed: int = 0,
                      families: Iterable[str | Family] | None = None, preset: str | Preset | None = None,
-                     gallery: bool = False, isolate: bool = True) -> DatasetSummary:
+                     gallery: bool = False, isolate: bool = True, overwrite: bool = False) -> DatasetSummary:
     """Write ``count`` labelled parts ``part_0001.step`` + ``part_0001.features.json``, ... into ``out_dir``.
 
     Args:
@@ -295,16 +199,17 @@ def generate_dataset(out_dir: str | os.PathLike[str], count: int | None, seed: i
         preset: ``"paper-like"`` (75 boss / 87 rib / 23 other) or ``"large"`` (200 / 200 / 200).
         gallery: also write ``gallery.png`` (parts of every family, faces coloured by label).
         isolate: build parts in a helper process (a kernel crash then costs one retry, not the run).
+        overwrite: replace an earlier ``ffc synth`` output in ``out_dir`` (otherwise it must be empty or new).
 
     Returns:
         A :class:`DatasetSummary` (parts, features per label, seconds per part and per feature).
 
     Raises:
         InputError: bad count, seed, family or preset (the message lists the known names).
-        OutputError: the folder cannot be created or written.
+        OutputError: the folder cannot be created or written, or is not empty (see :mod:`ffc_cad.synth.outdir`).
     """
     n, fams, pre = _check_args(count, seed, families, preset)
-    out = _prepare_dir(out_dir)
+    out = prepare_output_dir(out_dir, overwrite)
     plan = plan_parts(n, seed, fams, pre)
     t_all = time.perf_counter()
     totals: Counter[str] = Counter()

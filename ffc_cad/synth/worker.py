@@ -50,7 +50,7 @@ class Worker:
         )
 
     def run(self, *args: Any) -> tuple[str, dict[str, Any]]:
-        """Run one attempt (the arguments of ``dataset._attempt``) in the helper."""
+        """Run one attempt (the arguments of :func:`ffc_cad.synth.attempt.attempt_part`) in the helper."""
         if self.proc is None or self.proc.poll() is not None:
             self._start()
         assert self.proc is not None and self.proc.stdin is not None and self.proc.stdout is not None
@@ -88,13 +88,13 @@ def main() -> int:
     proto = os.fdopen(os.dup(1), "w", buffering=1)
     os.dup2(2, 1)  # OCCT and stray prints go to stderr, never into the protocol
     sys.stdout = sys.stderr
-    from ffc_cad.synth.dataset import _attempt
+    from ffc_cad.synth.attempt import attempt_part
 
     for line in sys.stdin:
         if not line.strip():
             continue
         try:
-            result = _attempt(*_decode(line))
+            result = attempt_part(*_decode(line))
         except BaseException as exc:  # noqa: BLE001 - report anything to the parent
             result = ("failed", {"error": f"{exc.__class__.__name__}: {exc}"})
         proto.write(json.dumps(result) + "\n")
