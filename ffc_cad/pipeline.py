@@ -27,6 +27,8 @@ __all__ = [
     "describe_mesh",
     "describe_part_features",
     "describe_dataset",
+    "LabelledPart",
+    "describe_labelled_map",
     "find_feature_maps",
 ]
 
@@ -133,32 +135,69 @@ class DatasetDescriptors:
     skipped: list[tuple[str, str]] = field(default_factory=list)
 
 
-def _describe_map(args: tuple[str, dict]) -> tuple[list[object], list[str], list[str], list[int], list[dict], list]:
+@dataclass
+class LabelledPart:
+    """The described features of one labelled feature map.
+
+    Attributes:
+        part: the part's file name (ids are ``"<part>#<feature id>"``).
+        described: the features that could be described, in map order.
+        skipped: ``(id, reason)`` of the features left out (cannot be meshed, too small).
+    """
+
+    part: str
+    described: list[DescribedFeature]
+    skipped: list[tuple[str, str]]
+
+    @property
+    def ids(self) -> list[str]:
+        return [f"{self.part}#{d.feature.id}" for d in self.described]
+
+
+def describe_labelled_map(map_path: str | Path, params: Params) -> LabelledPart:
+    """Tessellate and describe every feature of one labelled feature map: the training data loader.
+
+    A bad map (unlabelled feature, unknown or duplicate face) is an error; a feature that cannot be
+    meshed or is too small is left out and reported, so that one such feature does not sink a set.
+
+    Args:
+        map_path: the ``PART.features.json``.
+        params: method parameters.
+
+    Returns:
+        The :class:`LabelledPart`.
+
+    Raises:
+        InputError: unreadable map or part, an unlabelled feature, a face reference the part does not have.
+    """
     from ffc_cad.cad.reader import load_part
 
-    map_path, params_dict = args
-    params = Params.from_dict(params_dict)
     fmap = load_feature_map(map_path)
     unlabelled = [f.id for f in fmap.features if f.label is None]
     if unlabelled:
         raise InputError(f"feature {unlabelled[0]!r} has no label (training data must be labelled)", map_path)
     part = load_part(fmap.part_path())
     fmap.validate_faces(part.n_faces)  # a bad map is an error; only unmeshable features are skipped below
-    described, skipped = [], []
-    # one feature that cannot be meshed or is too small must not sink a whole training set: it is
-    # left out, and reported
+    described: list[DescribedFeature] = []
+    skipped: list[tuple[str, str]] = []
     for feat in fmap.features:
         try:
             described += describe_part_features(fmap.part_path(), [feat], params, part=part)
         except InputError as exc:
             skipped.append((f"{Path(fmap.part).name}#{feat.id}", str(exc)))
+    return LabelledPart(Path(fmap.part).name, described, skipped)
+
+
+def _describe_map(args: tuple[str, dict]) -> tuple[list[object], list[str], list[str], list[int], list[dict], list]:
+    map_path, params_dict = args
+    lp = describe_labelled_map(map_path, Params.from_dict(params_dict))
     return (
-        [d.descriptor for d in described],
-        [d.feature.label for d in described],  # type: ignore[misc]
-        [f"{Path(fmap.part).name}#{d.feature.id}" for d in described],
-        [d.mesh.n_vertices for d in described],
-        [d.timings for d in described],
-        skipped,
+        [d.descriptor for d in lp.described],
+        [d.feature.label for d in lp.described],  # type: ignore[misc]
+        lp.ids,
+        [d.mesh.n_vertices for d in lp.described],
+        [d.timings for d in lp.described],
+        lp.skipped,
     )
 
 

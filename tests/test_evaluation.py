@@ -23,7 +23,8 @@ from ffc_cad.evaluation import (
     run_evaluation,
 )
 from ffc_cad.evaluation.metrics import summarise
-from ffc_cad.evaluation.vectors import KMeansCodebook
+from ffc_cad.evaluation.vectors import single_init_bof_factory
+from ffc_cad.learning.bof import BagOfFeatures
 from ffc_cad.params import Params
 
 
@@ -34,6 +35,7 @@ class FakeDescriptor:
     keypoint_xyz: np.ndarray
     keypoints: np.ndarray
     timings: dict = field(default_factory=dict)
+    shape: np.ndarray | None = None
 
 
 COUNTS = {"boss": 14, "rib": 12, "other": 10}
@@ -51,18 +53,23 @@ def synth(counts=COUNTS, k=25, d=12, n_th=8, seed=0, scale=1.0):
             pfh = centres[words] + rng.normal(0, 0.2, (kk, d))
             th = rng.dirichlet(np.roll(np.linspace(8, 1, n_th), 2 * ci))
             xyz = rng.normal(0, 10, (kk, 3))
-            descs.append(FakeDescriptor(pfh, th, xyz, np.arange(kk), {"keypoints": 0.01, "pfh": 0.02, "th": 0.001}))
+            shape = np.concatenate([rng.dirichlet(np.roll(np.linspace(6, 1, 9), 3 * ci)), rng.random(3) * 0.2 + 0.2 * ci])
+            descs.append(FakeDescriptor(pfh, th, xyz, np.arange(kk), {"keypoints": 0.01, "pfh": 0.02, "th": 0.001},
+                                        shape))
             labels.append(c)
             ids.append(f"part_{len(ids):04d}.step#{c}-{j}")
     return from_descriptors(descs, labels, ids)
 
 
-class SpyCodebook(KMeansCodebook):
+class SpyCodebook(BagOfFeatures):
     """Records the exact PFH arrays each codebook was fitted on."""
 
     fitted: list[set[bytes]] = []
 
-    def fit(self, descriptors):
+    def __init__(self, n_words, params):
+        super().__init__(n_words, params.seed, 1)
+
+    def fit(self, descriptors, y=None):
         SpyCodebook.fitted.append({np.ascontiguousarray(d).tobytes() for d in descriptors})
         return super().fit(descriptors)
 
@@ -89,8 +96,8 @@ def test_codebook_never_sees_test_features():
     data = synth()
     folds = make_folds(data.labels, 4, seed=1)
     SpyCodebook.fitted = []
-    cfgs = [Config("bof/knn", "bof", "knn", 5), Config("combined/knn/Nw7", "combined", "knn", 7)]
-    cv = cross_validate(data, folds, cfgs, bof_factory=SpyCodebook)
+    cfgs = [Config("bof/knn", "bof", "knn", 5, 1.0, 0.0), Config("combined/knn/Nw7", "combined", "knn", 7, 1.0, 0.0)]
+    cv = cross_validate(data, folds, cfgs, params=Params(), bof_factory=SpyCodebook)
     assert len(SpyCodebook.fitted) == 4 * 2  # one codebook per fold and N_w
     keys = [p.tobytes() for p in data.pfh]
     for n, f in enumerate(folds):
@@ -144,7 +151,7 @@ def test_too_small_class_is_a_clear_error():
         make_folds(labels, 10)
     data = synth({"boss": 12, "rib": 12, "other": 3})
     with pytest.raises(InputError, match="other"):
-        evaluate_data(data, folds=10, report_dir="unused", bof_factory=KMeansCodebook, progress=False)
+        evaluate_data(data, folds=10, report_dir="unused", bof_factory=single_init_bof_factory, progress=False)
     with pytest.raises(InputError, match="no labelled features"):
         check_class_counts([], 10)
 
@@ -182,7 +189,7 @@ def test_report_files_hold_report_json_numbers(tmp_path):
     th_var = {"air-60": np.vstack([np.roll(t, 1) for t in data.th])}
     rep = evaluate_data(data, folds=3, seed=0, report_dir=tmp_path, params=params, th_variants=th_var,
                         describe_at=describe_at, sweep_densities=[200, 100], sweep_n_words=[2, 3, 4],
-                        n_words_grid=(4,), bof_factory=KMeansCodebook, progress=False, dataset_label="synthetic",
+                        n_words_grid=(4,), bof_factory=single_init_bof_factory, progress=False, dataset_label="synthetic",
                         classifiers=("knn", "knn-std", "svm-rbf", "logreg-balanced"), shipped=False)
     for name in ("report.md", "report.json", "confusion.png", "sweep_bof.png", "sweep_combined.png", "visual_words.png"):
         assert (tmp_path / name).is_file() and (tmp_path / name).stat().st_size > 0, name
@@ -229,7 +236,7 @@ def test_report_files_hold_report_json_numbers(tmp_path):
 def test_default_codebook_factory_runs():
     data = synth()
     folds = make_folds(data.labels, 3, seed=0)
-    cv = cross_validate(data, folds, [Config("combined/knn", "combined", "knn", 5)])
+    cv = cross_validate(data, folds, [Config("combined/knn", "combined", "knn", 5, 1.0, 0.0)], params=Params())
     assert cv.results["combined/knn"].accuracy > 0.7
 
 
@@ -323,7 +330,7 @@ def test_run_evaluation_skips_unusable_features(tmp_path, monkeypatch):
         return [Described(f, by_id[(Path(part_path).name, f.id)]) for f in features]
 
     monkeypatch.setattr(pipeline, "describe_part_features", fake_describe)
-    monkeypatch.setattr(reader, "load_part", lambda path: object())
+    monkeypatch.setattr(reader, "load_part", lambda path: type("Part", (), {"n_faces": 100})())
     clear_memo()
     rep = run_evaluation(tmp_path, folds=3, report_dir=tmp_path / "rep", params=Params(n_words=5), progress=False,
                          n_words_grid=(4,), classifiers=("knn", "svm-rbf"))
@@ -349,3 +356,53 @@ def test_small_class_fails_before_any_description(tmp_path, monkeypatch):
     monkeypatch.setattr(pipeline, "describe_part_features", boom)
     with pytest.raises(InputError, match=r"class 'rib' has 4 \(need at least 10"):
         run_evaluation(tmp_path, folds=10, report_dir=tmp_path / "r", progress=False)
+
+
+def test_rows_name_their_vector_and_the_shipped_row_is_the_bundled_recipe(tmp_path):
+    """combined+shape/knn (vectors built fold by fold) == the bundled model's recipe fitted per fold."""
+    from ffc_cad.api import load_model, model_params
+    from ffc_cad.learning.classifier import FeatureClassifier
+
+    bundled = model_params(load_model())
+    data = synth({"boss": 12, "rib": 12, "other": 12}, d=bundled.pfh_dim, n_th=bundled.th_bins)
+    rep = evaluate_data(data, folds=3, seed=2, report_dir=tmp_path, params=bundled, n_words_grid=(),
+                        classifiers=("knn",), progress=False)
+    rows = {r["name"]: r for r in rep["comparison"]}
+    row = rows["combined+shape/knn"]
+    th = "TH" if bundled.th_weight == 1 else f"{bundled.th_weight:g}·TH"
+    assert row["config"]["vector"] == f"[BoF | {th} | {bundled.shape_weight:g}·shape]"
+    assert row["config"]["k_neighbors"] == bundled.k_neighbors
+    assert rows["bof/knn"]["config"]["vector"] == "[BoF]" and rows["th/knn"]["config"]["vector"] == "[TH]"
+    # independently: the bundled recipe fitted on each fold's training features
+    pred = np.empty(len(data), dtype=object)
+    for f in make_folds(data.labels, 3, seed=2):
+        clf = FeatureClassifier(bundled).fit([data.descriptors[i] for i in f.train], [data.labels[i] for i in f.train])
+        pred[f.test] = clf.predict([data.descriptors[i] for i in f.test])
+    expected = confusion(data.labels, list(pred), row["classes"])
+    assert row["confusion"] == expected.tolist() == rep["shipped"]["confusion"]
+    assert row["accuracy"] == rep["shipped"]["accuracy"]
+
+
+def test_paper_mode_has_no_shape_rows(tmp_path):
+    data = synth()
+    rep = evaluate_data(data, folds=3, seed=0, report_dir=tmp_path, params=Params(k_neighbors=3, shape_weight=0.0),
+                        n_words_grid=(), classifiers=("knn",), progress=False, shipped=False)
+    assert not [r for r in rep["comparison"] if "shape" in r["config"]["kind"]]
+    assert rep["table2"]["combined"]["config"]["vector"] == "[BoF | TH]"
+    assert rep["table2"]["combined"]["config"]["k_neighbors"] == 3
+
+
+def test_evaluation_loader_rejects_a_bad_face_reference_like_train(tmp_path, monkeypatch):
+    """The evaluation reads data with the training loader: a map naming a face the part lacks is an error."""
+    import ffc_cad.cad.reader as reader
+    import ffc_cad.pipeline as pipeline
+    from ffc_cad.evaluation.loading import clear_memo, load_eval_data
+
+    feats = [{"id": "b1", "faces": ["Face1"], "label": "boss"}, {"id": "r1", "faces": ["Face40"], "label": "rib"}]
+    (tmp_path / "a.features.json").write_text(json.dumps({"format": "ffc-features/1", "part": "a.step",
+                                                          "features": feats}))
+    monkeypatch.setattr(reader, "load_part", lambda path: type("Part", (), {"n_faces": 10})())
+    monkeypatch.setattr(pipeline, "describe_part_features", lambda *a, **k: pytest.fail("described a bad map"))
+    clear_memo()
+    with pytest.raises(InputError, match="Face40"):
+        load_eval_data(tmp_path, Params())

@@ -24,7 +24,8 @@ __all__ = ["CachedDescriptor", "source_hash", "code_version", "cache_key", "save
 #: Modules (relative to the ffc_cad package) whose code determines the cached meshes and descriptors.
 _CODE = ("pipeline.py", "params.py", "cad/tessellate.py", "cad/reader.py", "mesh/surface.py", "descriptors")
 
-_SCHEMA = "ffc-eval-cache/1"
+_SCHEMA = "ffc-eval-cache/2"
+_DESCRIPTOR_ARRAYS = ("keypoints", "keypoint_xyz", "pfh", "th", "shape")
 
 
 @dataclass
@@ -35,6 +36,7 @@ class CachedDescriptor:
     keypoint_xyz: np.ndarray
     pfh: np.ndarray
     th: np.ndarray
+    shape: np.ndarray
     timings: dict[str, float] = field(default_factory=dict)
 
 
@@ -84,7 +86,7 @@ def save_part(cache_dir: Path, key: str, entries: list[dict[str, Any]],
     meta: dict[str, Any] = {"schema": _SCHEMA, "features": [], "skipped": list(skipped or [])}
     for i, e in enumerate(entries):
         d, m = e["descriptor"], e.get("mesh")
-        for name in ("keypoints", "keypoint_xyz", "pfh", "th"):
+        for name in _DESCRIPTOR_ARRAYS:
             arrays[f"{i}_{name}"] = np.asarray(getattr(d, name))
         if m is not None:
             for name in ("vertices", "triangles", "normals", "vertex_face"):
@@ -118,7 +120,7 @@ def load_part_entry(cache_dir: Path, key: str, skipped: list[dict[str, str]] | N
                 return None
             out = []
             for i, f in enumerate(meta["features"]):
-                d = CachedDescriptor(*(z[f"{i}_{n}"] for n in ("keypoints", "keypoint_xyz", "pfh", "th")),
+                d = CachedDescriptor(*(z[f"{i}_{n}"] for n in _DESCRIPTOR_ARRAYS),
                                      timings=dict(f["timings"]))
                 mesh = SurfaceMesh(*(z[f"{i}_mesh_{n}"] for n in ("vertices", "triangles", "normals", "vertex_face"))) \
                     if f["mesh"] else None

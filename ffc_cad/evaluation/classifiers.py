@@ -1,14 +1,16 @@
 """The classifiers compared on the same folds and vectors.
 
-``knn`` is the paper's (K_N nearest neighbours, Euclidean, majority vote); the others are candidates
-to beat it.
+``knn`` is the shipped one: :class:`ffc_cad.learning.classifier.FeatureClassifier`'s own k-NN vote
+(K_N nearest neighbours, Euclidean, majority vote, ties to the nearest class: the paper's rule),
+applied to the precomputed vectors of a fold. The others are candidates to beat it.
 """
 
 from __future__ import annotations
 
 from typing import Callable
 
-from sklearn.base import ClassifierMixin
+import numpy as np
+from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.ensemble import RandomForestClassifier
 from sklearn.linear_model import LogisticRegression
 from sklearn.neighbors import KNeighborsClassifier
@@ -16,50 +18,68 @@ from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVC
 
-__all__ = ["PAPER_CLASSIFIER", "CLASSIFIERS", "make_classifier", "cap_neighbors"]
+from ffc_cad.learning.classifier import FeatureClassifier
+from ffc_cad.params import Params
+
+__all__ = ["PAPER_CLASSIFIER", "CLASSIFIERS", "ShippedKNN", "make_classifier", "cap_neighbors"]
 
 PAPER_CLASSIFIER = "knn"
 
 
-def _knn(k: int, seed: int) -> ClassifierMixin:
-    return KNeighborsClassifier(n_neighbors=k)
+class ShippedKNN(ClassifierMixin, BaseEstimator):
+    """The shipped k-NN vote on precomputed vectors (``FeatureClassifier.fit_vectors``/``predict_vectors``).
+
+    Args:
+        params: the parameters (K_N) of the vote.
+    """
+
+    def __init__(self, params: Params) -> None:
+        self.params = params
+
+    def fit(self, X: np.ndarray, y: np.ndarray) -> "ShippedKNN":
+        self.clf_ = FeatureClassifier(self.params).fit_vectors(X, [str(v) for v in y])
+        self.classes_ = self.clf_.classes_
+        return self
+
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        return self.clf_.predict_vectors(X)
 
 
-def _knn_distance(k: int, seed: int) -> ClassifierMixin:
-    return KNeighborsClassifier(n_neighbors=max(k, 5), weights="distance")
+def _knn_distance(p: Params) -> ClassifierMixin:
+    return KNeighborsClassifier(n_neighbors=max(p.k_neighbors, 5), weights="distance")
 
 
-def _knn_std(k: int, seed: int) -> ClassifierMixin:
-    return make_pipeline(StandardScaler(), KNeighborsClassifier(n_neighbors=k))
+def _knn_std(p: Params) -> ClassifierMixin:
+    return make_pipeline(StandardScaler(), KNeighborsClassifier(n_neighbors=p.k_neighbors))
 
 
-def _svm(k: int, seed: int) -> ClassifierMixin:
-    return make_pipeline(StandardScaler(), SVC(C=10.0, gamma="scale", random_state=seed))
+def _svm(p: Params) -> ClassifierMixin:
+    return make_pipeline(StandardScaler(), SVC(C=10.0, gamma="scale", random_state=p.seed))
 
 
-def _svm_balanced(k: int, seed: int) -> ClassifierMixin:
-    return make_pipeline(StandardScaler(), SVC(C=10.0, gamma="scale", class_weight="balanced", random_state=seed))
+def _svm_balanced(p: Params) -> ClassifierMixin:
+    return make_pipeline(StandardScaler(), SVC(C=10.0, gamma="scale", class_weight="balanced", random_state=p.seed))
 
 
-def _rf_balanced(k: int, seed: int) -> ClassifierMixin:
-    return RandomForestClassifier(n_estimators=200, class_weight="balanced_subsample", random_state=seed, n_jobs=1)
+def _rf_balanced(p: Params) -> ClassifierMixin:
+    return RandomForestClassifier(n_estimators=200, class_weight="balanced_subsample", random_state=p.seed, n_jobs=1)
 
 
-def _logreg_balanced(k: int, seed: int) -> ClassifierMixin:
+def _logreg_balanced(p: Params) -> ClassifierMixin:
     return make_pipeline(StandardScaler(), LogisticRegression(C=1.0, class_weight="balanced", max_iter=5000))
 
 
-def _rf(k: int, seed: int) -> ClassifierMixin:
-    return RandomForestClassifier(n_estimators=200, random_state=seed, n_jobs=1)
+def _rf(p: Params) -> ClassifierMixin:
+    return RandomForestClassifier(n_estimators=200, random_state=p.seed, n_jobs=1)
 
 
-def _logreg(k: int, seed: int) -> ClassifierMixin:
+def _logreg(p: Params) -> ClassifierMixin:
     return make_pipeline(StandardScaler(), LogisticRegression(C=1.0, max_iter=5000))
 
 
-#: name -> (factory(k_neighbors, seed), description)
-CLASSIFIERS: dict[str, tuple[Callable[[int, int], ClassifierMixin], str]] = {
-    "knn": (_knn, "k-NN, K_N neighbours, majority vote (paper)"),
+#: name -> (factory(params), description)
+CLASSIFIERS: dict[str, tuple[Callable[[Params], ClassifierMixin], str]] = {
+    "knn": (ShippedKNN, "k-NN, K_N neighbours, majority vote (paper; the shipped FeatureClassifier's vote)"),
     "knn-distance": (_knn_distance, "k-NN, max(K_N, 5) neighbours, distance-weighted"),
     "knn-std": (_knn_std, "k-NN, K_N neighbours, on standardised vectors"),
     "svm-rbf": (_svm, "SVM, RBF kernel, C=10, standardised"),
@@ -71,13 +91,12 @@ CLASSIFIERS: dict[str, tuple[Callable[[int, int], ClassifierMixin], str]] = {
 }
 
 
-def make_classifier(name: str, k_neighbors: int = 3, seed: int = 0) -> ClassifierMixin:
+def make_classifier(name: str, params: Params) -> ClassifierMixin:
     """A fresh, unfitted scikit-learn classifier.
 
     Args:
         name: a key of :data:`CLASSIFIERS`.
-        k_neighbors: K_N for the k-NN variants.
-        seed: random state.
+        params: K_N (``k_neighbors``) of the k-NN variants and the random state (``seed``).
 
     Returns:
         The estimator.
@@ -89,7 +108,7 @@ def make_classifier(name: str, k_neighbors: int = 3, seed: int = 0) -> Classifie
         factory = CLASSIFIERS[name][0]
     except KeyError:
         raise ValueError(f"unknown classifier {name!r} (expected one of {', '.join(CLASSIFIERS)})") from None
-    return factory(int(k_neighbors), int(seed))
+    return factory(params)
 
 
 def cap_neighbors(clf: ClassifierMixin, n_train: int) -> ClassifierMixin:

@@ -75,26 +75,35 @@ def build_configs(params: Params, th_keys: Sequence[str] = (), n_words_grid: Seq
         classifiers: classifier names.
 
     Returns:
-        Table 2 (paper: k-NN on bof/th/combined), every classifier on the three vectors,
-        N_w and TH variants with k-NN and SVM.
+        Table 2 (k-NN on bof/th/combined, and on combined+shape: the shipped vector), every classifier on
+        the three vectors, N_w and TH variants with k-NN and SVM. Every row's weights and K_N come from
+        ``params``, except where the row says otherwise (its name and ``config``).
     """
-    nw = params.n_words
-    cfgs = [Config(f"{k}/{PAPER_CLASSIFIER}", k, PAPER_CLASSIFIER, nw, group="table2") for k in ("bof", "th", "combined")]
-    cfgs += [Config(f"{k}/{c}", k, c, nw, group="classifiers")
+    nw, tw, sw = params.n_words, params.th_weight, params.shape_weight
+    # the paper's Table 2 vectors, with the k-NN vote of the shipped classifier at the params' K_N, and
+    # (when the params have a shape block) the shipped vector itself: this row is the shipped recipe
+    cfgs = [Config(f"{k}/{PAPER_CLASSIFIER}", k, PAPER_CLASSIFIER, nw, tw, sw, group="table2")
+            for k in ("bof", "th", "combined")]
+    if sw:
+        cfgs.append(Config(f"combined+shape/{PAPER_CLASSIFIER}", "combined+shape", PAPER_CLASSIFIER, nw, tw, sw,
+                           group="table2"))
+    cfgs += [Config(f"{k}/{c}", k, c, nw, tw, sw, group="classifiers")
              for k in ("bof", "th", "combined") for c in classifiers if c != PAPER_CLASSIFIER]
-    cfgs += [Config(f"combined-sqrt/{c}", "combined-sqrt", c, nw, group="transforms")
+    cfgs += [Config(f"combined-sqrt/{c}", "combined-sqrt", c, nw, tw, sw, group="transforms")
              for c in ("knn", "knn-std", "svm-rbf", "svm-rbf-balanced") if c in classifiers]
-    cfgs += [Config(f"{k}/{c}", k, c, nw, group="extensions") for k in ("shape", "combined+shape")
-             for c in ("knn-std", "svm-rbf", "svm-rbf-balanced", "random-forest", "logreg-balanced") if c in classifiers]
-    cfgs += [Config(f"combined/{c}/thw{w:g}", "combined", c, nw, group="th_weight", th_weight=w)
-             for w in TH_WEIGHTS for c in ("knn",) if c in classifiers]
+    if sw:
+        cfgs += [Config(f"{k}/{c}", k, c, nw, tw, sw, group="extensions") for k in ("shape", "combined+shape")
+                 for c in ("knn-std", "svm-rbf", "svm-rbf-balanced", "random-forest", "logreg-balanced")
+                 if c in classifiers]
+    cfgs += [Config(f"combined/{c}/thw{w:g}", "combined", c, nw, w, sw, group="th_weight")
+             for w in TH_WEIGHTS if w != tw for c in ("knn",) if c in classifiers]
     if PAPER_CLASSIFIER in classifiers:  # joint N_w x TH weight grid of the shipped k-NN
-        cfgs += [Config(f"combined/knn/Nw{w}/thw{t:g}", "combined", PAPER_CLASSIFIER, w, group="knn_grid", th_weight=t)
-                 for w in KNN_GRID_N_WORDS for t in KNN_GRID_TH_WEIGHTS if not (w == nw and t == 1.0)
+        cfgs += [Config(f"combined/knn/Nw{w}/thw{t:g}", "combined", PAPER_CLASSIFIER, w, t, sw, group="knn_grid")
+                 for w in KNN_GRID_N_WORDS for t in KNN_GRID_TH_WEIGHTS if not (w == nw and t == tw)
                  and (w in n_words_grid or w == nw)]
     var_clfs = [c for c in _VARIANT_CLASSIFIERS if c in classifiers]
-    cfgs += [Config(f"{k}/{c}/Nw{w}", k, c, w, group="n_words")
+    cfgs += [Config(f"{k}/{c}/Nw{w}", k, c, w, tw, sw, group="n_words")
              for w in n_words_grid if w != nw for k in ("bof", "combined") for c in var_clfs]
-    cfgs += [Config(f"{k}/{c}/{t}", k, c, nw, th_variant=t, group="th")
+    cfgs += [Config(f"{k}/{c}/{t}", k, c, nw, tw, sw, th_variant=t, group="th")
              for t in th_keys for k in ("th", "combined") for c in var_clfs]
     return cfgs

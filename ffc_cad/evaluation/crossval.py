@@ -12,38 +12,48 @@ from ffc_cad.evaluation.classifiers import cap_neighbors, make_classifier
 from ffc_cad.evaluation.data import EvalData
 from ffc_cad.evaluation.folds import Fold, class_order
 from ffc_cad.evaluation.metrics import ClassificationResult, summarise
-from ffc_cad.evaluation.vectors import BoFFactory, FoldVectors, fold_bof_vectors, shape_vectors, vectors_of_kind
+from ffc_cad.evaluation.vectors import BoFFactory, FoldVectors, fold_bof_vectors, kind_params, vector_label, vectors_of_kind
+from ffc_cad.params import Params
 
 __all__ = ["Config", "CVOutput", "cross_validate"]
 
 
 @dataclass(frozen=True)
 class Config:
-    """One evaluated configuration.
+    """One evaluated configuration: a vector (a weighting of the shipped combined vector) and a classifier.
 
     Attributes:
         name: unique name, e.g. ``"combined/knn/Nw10/material-60"``.
         kind: one of :data:`ffc_cad.evaluation.vectors.VECTOR_KINDS`.
         classifier: a key of :data:`ffc_cad.evaluation.classifiers.CLASSIFIERS`.
         n_words: N_w (ignored for ``th``).
+        th_weight: factor on the TH block (kinds with a TH block).
+        shape_weight: factor on the shape block (kinds with a shape block).
         th_variant: key of the TH variant (``"default"`` = the params' TH).
         group: report section (``table2``, ``classifiers``, ``n_words``, ``th`` ...).
-        th_weight: factor on the TH block of combined vectors.
     """
 
     name: str
     kind: str
     classifier: str
     n_words: int
+    th_weight: float
+    shape_weight: float
     th_variant: str = "default"
     group: str = "table2"
-    th_weight: float = 1.0
 
-    def to_dict(self) -> dict[str, Any]:
-        return {"kind": self.kind, "classifier": self.classifier,
-                "n_words": None if self.kind in ("th", "shape") else self.n_words,
-                "th_variant": None if self.kind in ("bof", "shape") else self.th_variant, "group": self.group,
-                "th_weight": self.th_weight if self.kind.startswith("combined") else None}
+    def vector_params(self, params: Params) -> Params:
+        """``params`` with this configuration's N_w and block weights."""
+        return kind_params(self.kind, params, self.n_words, self.th_weight, self.shape_weight)
+
+    def to_dict(self, params: Params) -> dict[str, Any]:
+        """What the report says the row tests: the exact vector, the classifier and its K_N."""
+        vp = self.vector_params(params)
+        return {"kind": self.kind, "vector": vector_label(self.kind, vp), "classifier": self.classifier,
+                "k_neighbors": params.k_neighbors if self.classifier.startswith("knn") else None,
+                "n_words": vp.n_words if vp.bof_weight else None,
+                "th_variant": self.th_variant if vp.th_weight else None, "group": self.group,
+                "bof_weight": vp.bof_weight, "th_weight": vp.th_weight, "shape_weight": vp.shape_weight}
 
 
 @dataclass
@@ -70,9 +80,8 @@ def cross_validate(
     folds: Sequence[Fold],
     configs: Sequence[Config],
     *,
+    params: Params,
     th_variants: dict[str, np.ndarray] | None = None,
-    k_neighbors: int = 3,
-    seed: int = 0,
     bof_factory: BoFFactory | None = None,
     tick: Callable[[], None] | None = None,
 ) -> CVOutput:
@@ -85,9 +94,8 @@ def cross_validate(
         data: descriptors of all features.
         folds: the splits (see :func:`ffc_cad.evaluation.folds.make_folds`).
         configs: what to evaluate.
+        params: K_N, codebook and classifier seeds (N_w and block weights come from each configuration).
         th_variants: variant key -> (n, N_th) TH matrix; ``"default"`` is ``data.th``.
-        k_neighbors: K_N.
-        seed: codebook and classifier seed.
         bof_factory: codebook factory (tests inject spies).
         tick: called once per fold (progress).
 
@@ -102,13 +110,14 @@ def cross_validate(
     y = np.asarray(data.labels, dtype=object)
     preds = {c.name: np.empty(len(y), dtype=object) for c in configs}
     secs = {c.name: {"fit": 0.0, "predict": 0.0} for c in configs}
-    n_words_needed = sorted({c.n_words for c in configs if c.kind not in ("th", "shape")})
-    shape = shape_vectors(data.keypoint_xyz) if any("shape" in c.kind for c in configs) else None
+    vparams = {c.name: c.vector_params(params) for c in configs}
+    n_words_needed = sorted({vparams[c.name].n_words for c in configs if vparams[c.name].bof_weight})
+    shape = data.shape
     out = CVOutput({}, list(folds))
     for fold in folds:
         vecs: dict[int, FoldVectors] = {}
         for nw in n_words_needed:
-            fv = fold_bof_vectors(data.pfh, data.ids, fold.train, fold.test, nw, seed, bof_factory)
+            fv = fold_bof_vectors(data.pfh, data.ids, fold.train, fold.test, nw, params, bof_factory)
             vecs[nw] = fv
             out.codebook_ids[(fold.index, nw)] = fv.codebook_ids
             s = out.seconds.setdefault(nw, {"codebook": 0.0, "bof": 0.0, "n_codebooks": 0, "n_encoded": 0})
@@ -119,18 +128,11 @@ def cross_validate(
             if fold.index == folds[0].index:
                 out.first_fold_codebooks[nw] = fv.bof
         for c in configs:
-            th = ths[c.th_variant]
-            if c.kind == "th":
-                x_tr, x_te = th[fold.train], th[fold.test]
-            elif c.kind == "shape":
-                x_tr, x_te = shape[fold.train], shape[fold.test]
-            else:
-                fv = vecs[c.n_words]
-                x_tr = vectors_of_kind(c.kind, fv.train, th[fold.train], c.th_weight,
-                                       None if shape is None else shape[fold.train])
-                x_te = vectors_of_kind(c.kind, fv.test, th[fold.test], c.th_weight,
-                                       None if shape is None else shape[fold.test])
-            clf = cap_neighbors(make_classifier(c.classifier, k_neighbors, seed), len(fold.train))
+            th, vp = ths[c.th_variant], vparams[c.name]
+            bof_tr, bof_te = (vecs[vp.n_words].train, vecs[vp.n_words].test) if vp.bof_weight else (None, None)
+            x_tr = vectors_of_kind(c.kind, vp, bof_tr, th[fold.train], None if shape is None else shape[fold.train])
+            x_te = vectors_of_kind(c.kind, vp, bof_te, th[fold.test], None if shape is None else shape[fold.test])
+            clf = cap_neighbors(make_classifier(c.classifier, vp), len(fold.train))
             t0 = time.perf_counter()
             clf.fit(x_tr, y[fold.train])
             t1 = time.perf_counter()
@@ -142,7 +144,7 @@ def cross_validate(
             tick()
     n = max(len(y), 1)
     for c in configs:
-        r = summarise(data.labels, [f.test for f in folds], preds[c.name], classes, c.name, c.to_dict())
+        r = summarise(data.labels, [f.test for f in folds], preds[c.name], classes, c.name, c.to_dict(params))
         r.seconds = {"fit_per_fold": secs[c.name]["fit"] / len(folds), "predict_per_feature": secs[c.name]["predict"] / n}
         out.results[c.name] = r
     return out

@@ -22,6 +22,8 @@ class EvalData:
         th: (n, N_th) thickness histograms.
         keypoint_xyz: (k_i, 3) key point positions per feature.
         timings: per-feature descriptor timings (``keypoints``, ``pfh``, ``th`` seconds ...).
+        shape: (n, n_shape) orientation-and-proportion blocks (:mod:`ffc_cad.descriptors.proportions`),
+            or None when a descriptor has none.
         descriptors: the original ``FeatureDescriptor`` objects (None when rebuilt from a cache).
         meshes: the feature meshes, when the pipeline kept them.
         extra: anything else worth reporting (dataset-level timings ...).
@@ -33,6 +35,7 @@ class EvalData:
     th: np.ndarray
     keypoint_xyz: list[np.ndarray]
     timings: list[dict[str, float]]
+    shape: np.ndarray | None = None
     descriptors: list[Any] | None = None
     meshes: list[Any] | None = None
     extra: dict[str, Any] = field(default_factory=dict)
@@ -54,7 +57,7 @@ def from_descriptors(descriptors: Sequence[Any], labels: Sequence[str], ids: Seq
     """Build :class:`EvalData` from ``FeatureDescriptor``-like objects.
 
     Args:
-        descriptors: objects with ``pfh``, ``th``, ``keypoint_xyz`` and ``timings``.
+        descriptors: objects with ``pfh``, ``th``, ``keypoint_xyz``, ``timings`` and (optionally) ``shape``.
         labels: one label per descriptor.
         ids: one id per descriptor.
         meshes: optional feature meshes.
@@ -75,7 +78,15 @@ def from_descriptors(descriptors: Sequence[Any], labels: Sequence[str], ids: Seq
         th=np.vstack([np.asarray(d.th, dtype=np.float64).ravel() for d in descriptors]) if len(descriptors) else np.zeros((0, 0)),
         keypoint_xyz=[np.asarray(getattr(d, "keypoint_xyz", np.zeros((0, 3))), dtype=np.float64) for d in descriptors],
         timings=[{k: float(v) for k, v in dict(getattr(d, "timings", {}) or {}).items()} for d in descriptors],
+        shape=_stack_shape(descriptors),
         descriptors=list(descriptors),
         meshes=None if meshes is None else list(meshes),
         extra=dict(extra or {}),
     )
+
+
+def _stack_shape(descriptors: Sequence[Any]) -> np.ndarray | None:
+    blocks = [getattr(d, "shape", None) for d in descriptors]
+    if not blocks or any(b is None for b in blocks):
+        return None
+    return np.vstack([np.asarray(b, dtype=np.float64).ravel() for b in blocks])

@@ -49,11 +49,13 @@ def load_eval_data(dataset_dir: str | Path, params: Params, tick: Tick | None = 
         ``min_keypoints``): they are left out of the evaluation and listed in the report.
 
     Raises:
-        InputError: missing or empty folder, unlabelled features, unreadable parts.
+        InputError: missing or empty folder, unlabelled features, unreadable parts, face references
+            the part does not have: the checks of ``ffc train``, whose loader
+            (:func:`ffc_cad.pipeline.describe_labelled_map`) this is.
     """
     from ffc_cad.evaluation.cache import cache_key, load_part_entry, save_part, source_hash
     from ffc_cad.featuremap import load_feature_map
-    from ffc_cad.pipeline import describe_part_features, find_feature_maps
+    from ffc_cad.pipeline import describe_labelled_map, find_feature_maps
 
     key = _key(Path(dataset_dir), params)
     if key in _MEMO:
@@ -73,16 +75,13 @@ def load_eval_data(dataset_dir: str | Path, params: Params, tick: Tick | None = 
             src = source_hash(m, fmap.part_path())
             part_entries = load_part_entry(Path(cache_dir), cache_key(params, src), skipped)
         if part_entries is None:
-            part_skipped: list[dict[str, str]] = []
-            try:
-                described = describe_part_features(fmap.part_path(), fmap.features, params)
-            except InputError:  # one by one, so that a single unusable feature is skipped, not fatal
-                described = _describe_one_by_one(fmap, params, part_skipped)
+            lp = describe_labelled_map(m, params)
+            labels = {f"{lp.part}#{f.id}": str(f.label) for f in fmap.features}
+            part_skipped = [{"id": fid, "label": labels.get(fid, ""), "reason": why} for fid, why in lp.skipped]
             skipped += part_skipped
-            part_entries = [{"id": f"{Path(fmap.part).name}#{d.feature.id}", "label": str(d.feature.label),
-                             "descriptor": d.descriptor, "mesh": d.mesh,
+            part_entries = [{"id": fid, "label": str(d.feature.label), "descriptor": d.descriptor, "mesh": d.mesh,
                              "timings": {**dict(getattr(d.descriptor, "timings", {}) or {}), **d.timings}}
-                            for d in described]
+                            for fid, d in zip(lp.ids, lp.described)]
             if cache_dir is not None and src:
                 save_part(Path(cache_dir), cache_key(params, src), part_entries, part_skipped)
         entries += part_entries
@@ -96,21 +95,6 @@ def load_eval_data(dataset_dir: str | Path, params: Params, tick: Tick | None = 
     data.extra["skipped"] = skipped
     _MEMO[key] = data
     return data
-
-
-def _describe_one_by_one(fmap: Any, params: Params, skipped: list[dict[str, str]]) -> list[Any]:
-    """Describe the features of a part one at a time; record the unusable ones in ``skipped``."""
-    from ffc_cad.cad.reader import load_part
-    from ffc_cad.pipeline import describe_part_features
-
-    part = load_part(fmap.part_path())
-    out = []
-    for feat in fmap.features:
-        try:
-            out += describe_part_features(fmap.part_path(), [feat], params, part=part)
-        except InputError as exc:
-            skipped.append({"id": f"{Path(fmap.part).name}#{feat.id}", "label": str(feat.label), "reason": str(exc)})
-    return out
 
 
 def _from_entries(entries: list[dict[str, Any]], meshes: list[Any] | None = None) -> EvalData:

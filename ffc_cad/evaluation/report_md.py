@@ -73,7 +73,8 @@ def render_report_md(report: dict[str, Any]) -> str:
           f"- {report['folds']}-fold stratified cross-validation, shuffled with seed {report['seed']}; "
           "each fold learns its codebook from its own training features only.",
           f"- Parameters: " + ", ".join(f"{k}={v}" for k, v in report["params"].items()),
-          f"- Classifier of Tables 2 and 10: k-NN, K_N = {report['params']['k_neighbors']}, majority vote (paper).", ""]
+          f"- Classifier of Tables 2 and 10: the shipped k-NN vote, K_N = {report['params']['k_neighbors']}, "
+          "majority vote (paper), ties to the nearest class.", ""]
     pc = ds.get("per_class") or {}
     if pc:
         L += ["- Size per class: " + "; ".join(
@@ -100,7 +101,9 @@ def render_report_md(report: dict[str, Any]) -> str:
     L += _table(["Vector", "Paper accuracy", "Our accuracy", "Paper recall boss/rib/other", "Our recall"], rows)
 
     if report.get("shipped"):
-        L += _confusion_block(report["shipped"], "Shipped `FeatureClassifier` (its own codebook per fold)")
+        c = report["shipped"]["config"]
+        L += _confusion_block(report["shipped"], f"Shipped recipe: `FeatureClassifier`, vector {c.get('vector')}, "
+                                                 f"K_N {c.get('k_neighbors')} (its own codebook per fold)")
 
     t = report["timings"]
     L += ["## Table 3: processing time", "",
@@ -120,7 +123,8 @@ def render_report_md(report: dict[str, Any]) -> str:
                              ("transforms", "Vector transforms (Hellinger: square-rooted histograms)"),
                              ("th_weight", "Weight of the TH block in the combined vector"),
                              ("knn_grid", "Paper's k-NN: joint N_w x TH weight grid"),
-                             ("extensions", "Extension (not the paper's): key point count + principal extents"),
+                             ("extensions", "Extension (not the paper's): the orientation-and-proportion block "
+                                            "(descriptors/proportions.py)"),
                              ("n_words", "Visual words N_w"), ("th", "Thickness histogram variants")):
             rows = []
             for r in comp:
@@ -128,7 +132,8 @@ def render_report_md(report: dict[str, Any]) -> str:
                     continue
                 c = r["config"]
                 th_name = report.get("th_default_variant", "default") if c["th_variant"] == "default" else c["th_variant"]
-                rows.append([r["name"], c["kind"], c["classifier"], fmt(c["n_words"]), str(th_name or "-"),
+                clf = c["classifier"] + (f", K_N {c['k_neighbors']}" if c.get("k_neighbors") else "")
+                rows.append([r["name"], c.get("vector", c["kind"]), clf, fmt(c["n_words"]), str(th_name or "-"),
                              f"{fmt(r['accuracy_mean'])} ± {fmt(r['accuracy_std'])}"]
                             + [fmt(r["recall"][k]) for k in classes])
             if rows:

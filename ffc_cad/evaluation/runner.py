@@ -23,7 +23,7 @@ from ffc_cad.evaluation.progress import ProgressBar
 from ffc_cad.evaluation.report_md import render_report_md
 from ffc_cad.evaluation.sweep import SWEEP_N_WORDS, paper_densities, run_sweep
 from ffc_cad.evaluation.timing import timing_table
-from ffc_cad.evaluation.vectors import BoFFactory, single_init_bof_factory
+from ffc_cad.evaluation.vectors import BoFFactory, single_init_bof_factory, vector_label
 from ffc_cad.params import Params
 
 __all__ = ["SCHEMA", "N_WORDS_GRID", "TH_WEIGHTS", "th_variant_key", "th_variant_params", "sweep_params", "build_configs",
@@ -33,7 +33,11 @@ SCHEMA = "ffc-evaluation/1"
 
 
 def _shipped(data: EvalData, folds: Sequence[Fold], params: Params) -> dict[str, Any] | None:
-    """The shipped ``FeatureClassifier`` fitted per fold on the training descriptors (its own codebook)."""
+    """``FeatureClassifier(params)`` fitted per fold on the training descriptors (its own codebook).
+
+    With the bundled model's parameters (``ffc evaluate``'s default) this is the shipped recipe; it
+    must agree with the ``combined+shape/knn`` row, which builds the same vectors fold by fold.
+    """
     from ffc_cad.learning.classifier import FeatureClassifier
 
     if data.descriptors is None:
@@ -49,9 +53,12 @@ def _shipped(data: EvalData, folds: Sequence[Fold], params: Params) -> dict[str,
         pred[f.test] = [str(p) for p in clf.predict([data.descriptors[i] for i in f.test])]
         pred_s += time.perf_counter() - t1
         fit_s += t1 - t0
+    kind = "combined+shape" if params.shape_weight else "combined"
     r = summarise(data.labels, [f.test for f in folds], pred, class_order(data.labels), "shipped",
-                  {"kind": "combined", "classifier": "FeatureClassifier", "n_words": params.n_words,
-                   "th_variant": "default", "group": "shipped"})
+                  {"kind": kind, "vector": vector_label(kind, params), "classifier": "FeatureClassifier",
+                   "k_neighbors": params.k_neighbors, "n_words": params.n_words, "th_variant": "default",
+                   "group": "shipped", "bof_weight": params.bof_weight, "th_weight": params.th_weight,
+                   "shape_weight": params.shape_weight})
     r.seconds = {"fit_per_fold": fit_s / len(folds), "predict_per_feature": pred_s / max(len(y), 1)}
     return r.to_dict()
 
@@ -150,7 +157,7 @@ def _figures(report_dir: Path, report: dict[str, Any], data: EvalData, cv: CVOut
                        f"Figure 10: {kind} vector, k-NN accuracy ({report['folds']}-fold)")
             figs[f"sweep ({kind})"] = name
     bof = cv.first_fold_codebooks.get(params.n_words)
-    if bof is not None and hasattr(bof, "assign"):
+    if bof is not None:
         test = cv.folds[0].test
         picks: list[int] = []
         for c in report["classes"]:  # per class the held-out feature with the most key points
@@ -229,8 +236,8 @@ def evaluate_data(
     n_steps = folds + (folds * len(cols) if describe_at else 0) + (folds if shipped else 0)
     bar = ProgressBar(n_steps, "cross-validation", enabled=None if progress else False)
     try:
-        cv = cross_validate(data, splits, configs, th_variants=th_variants, k_neighbors=params.k_neighbors,
-                            seed=params.seed, bof_factory=bof_factory, tick=bar)
+        cv = cross_validate(data, splits, configs, params=params, th_variants=th_variants, bof_factory=bof_factory,
+                            tick=bar)
         results = {n: r.to_dict() for n, r in cv.results.items()}
         classes = class_order(data.labels)
         report: dict[str, Any] = {
@@ -258,8 +265,8 @@ def evaluate_data(
             bar.update(folds)
         if describe_at is not None:
             bar.set_label("Figure-10 sweep")
-            sw = run_sweep(describe_at, splits, densities=cols, n_words=sweep_n_words, k_neighbors=params.k_neighbors,
-                           seed=params.seed, area_mm2=area_mm2, bof_factory=bof_factory or single_init_bof_factory,
+            sw = run_sweep(describe_at, splits, densities=cols, n_words=sweep_n_words, params=params,
+                           area_mm2=area_mm2, bof_factory=bof_factory or single_init_bof_factory,
                            tick=bar)
             report["sweep"] = sw.to_dict()
         report.update(notes or {})

@@ -12,6 +12,7 @@ from ffc_cad.evaluation.crossval import Config, cross_validate
 from ffc_cad.evaluation.data import EvalData
 from ffc_cad.evaluation.folds import Fold
 from ffc_cad.evaluation.vectors import BoFFactory
+from ffc_cad.params import Params
 
 __all__ = ["SWEEP_N_WORDS", "paper_densities", "SweepResult", "run_sweep"]
 
@@ -19,7 +20,7 @@ __all__ = ["SWEEP_N_WORDS", "paper_densities", "SweepResult", "run_sweep"]
 SWEEP_N_WORDS: tuple[int, ...] = tuple(range(2, 16))
 
 
-def paper_densities(base_vertices_per_keypoint: int = 100, steps: int = 10) -> list[int]:
+def paper_densities(base_vertices_per_keypoint: int, steps: int = 10) -> list[int]:
     """Figure 10's columns: key point density ``i/steps`` of the densest, i = 1..steps.
 
     The density falls tenfold linearly, as in the paper's axis (1..10 x 0.0173 key points/mm^2),
@@ -89,8 +90,7 @@ def run_sweep(
     n_words: Sequence[int] = SWEEP_N_WORDS,
     kinds: Sequence[str] = ("bof", "combined"),
     classifier: str = "knn",
-    k_neighbors: int = 3,
-    seed: int = 0,
+    params: Params,
     area_mm2: np.ndarray | None = None,
     bof_factory: BoFFactory | None = None,
     tick: Callable[[], None] | None = None,
@@ -107,8 +107,7 @@ def run_sweep(
         n_words: rows.
         kinds: vector kinds to grid (the paper grids ``bof`` only).
         classifier: classifier name (the paper's k-NN by default).
-        k_neighbors: K_N.
-        seed: seed.
+        params: K_N, seeds and the TH weight of the combined vector.
         area_mm2: (n,) feature areas, to report key points per mm^2.
         bof_factory: codebook factory.
         tick: called once per fold of each density.
@@ -121,7 +120,7 @@ def run_sweep(
 
     A column whose description raises :class:`InputError` is left NaN and its message recorded.
     """
-    cols = list(densities) if densities is not None else paper_densities()
+    cols = list(densities) if densities is not None else paper_densities(params.vertices_per_keypoint)
     rows = [int(w) for w in n_words]
     acc = {k: np.zeros((len(rows), len(cols))) for k in kinds}
     std = {k: np.zeros((len(rows), len(cols))) for k in kinds}
@@ -146,8 +145,9 @@ def run_sweep(
         nk = data.n_keypoints.astype(np.float64)
         mean_kp.append(float(nk.mean()))
         kp_mm2.append(float(np.mean(nk / area_mm2)) if area_mm2 is not None else None)
-        configs = [Config(f"{kind}/Nw{w}", kind, classifier, w, group="sweep") for kind in kinds for w in rows]
-        cv = cross_validate(data, folds, configs, k_neighbors=k_neighbors, seed=seed, bof_factory=bof_factory, tick=tick)
+        configs = [Config(f"{kind}/Nw{w}", kind, classifier, w, params.th_weight, params.shape_weight, group="sweep")
+                   for kind in kinds for w in rows]
+        cv = cross_validate(data, folds, configs, params=params, bof_factory=bof_factory, tick=tick)
         for kind in kinds:
             for i, w in enumerate(rows):
                 fa = cv.results[f"{kind}/Nw{w}"].fold_accuracies
