@@ -150,23 +150,50 @@ def cmd_synth(args: argparse.Namespace) -> int:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
+    from ffc_cad import api
     from ffc_cad.evaluation import run_evaluation
+    from ffc_cad.evaluation.recipes import evaluation_params
 
     report_dir = Path(args.report_dir)
     if report_dir.exists() and not report_dir.is_dir():
         raise InputError("--report-dir is not a folder", report_dir)
+    model = api.load_model(args.model or None)  # the held-out model, or the shipped recipe to cross-validate
+    overrides = {field: getattr(args, opt) for opt, field in _PARAM_OPTIONS.items() if getattr(args, opt) is not None}
+    params = evaluation_params(model.params_, overrides, paper=args.paper)
+    workers = _workers(args)
+    if args.model is not None:
+        return _evaluate_model(model, params, args, report_dir, workers)
     result = run_evaluation(
         Path(args.dataset),
         folds=args.folds,
-        seed=args.seed,
+        seed=args.fold_seed,
         report_dir=report_dir,
         sweep=args.sweep,
+        params=params,
         progress=sys.stderr.isatty(),
     )
     summary = result.get("summary") if isinstance(result, dict) else None
     if summary:
         print(summary if isinstance(summary, str) else json.dumps(summary, indent=2))
     print(f"report: {report_dir / 'report.md'}")
+    return ExitCode.OK
+
+
+def _evaluate_model(model, params: Params, args: argparse.Namespace, report_dir: Path, workers: int | None) -> int:
+    from ffc_cad.evaluation.holdout import score_model
+    from ffc_cad.learning.recipe import with_recipe
+
+    try:
+        clf = with_recipe(model, params)
+    except ValueError as exc:
+        raise InputError(str(exc), args.model or None) from None
+    name = args.model or "bundled"
+    rep = score_model(clf, Path(args.dataset), model_name=name, report_dir=report_dir, workers=workers,
+                      progress=_progress_printer("describing"))
+    rec = ", ".join(f"{c} {v:.3f}" for c, v in rep["recall"].items() if v is not None)
+    print(f"{rep['n_features']} features, {name} model ({rep['config']['vector']}, K_N {rep['config']['k_neighbors']}): "
+          f"accuracy {rep['accuracy']:.3f} (recall {rec})")
+    print(f"report: {report_dir / 'holdout.md'}")
     return ExitCode.OK
 
 
@@ -297,12 +324,23 @@ def build_parser() -> argparse.ArgumentParser:
                    help="replace an earlier ffc synth output in OUT_DIR (otherwise OUT_DIR must be new or empty)")
     p.set_defaults(func=cmd_synth)
 
-    p = sub.add_parser("evaluate", help="cross-validate on a labelled dataset (the paper's Tables 2-3, Fig. 10)")
+    p = sub.add_parser("evaluate", help="cross-validate on a labelled dataset (the paper's Tables 2-3, Fig. 10), "
+                       "or score a model on one", description=(
+        "Without --model: stratified k-fold cross-validation of the shipped recipe (the bundled model's "
+        "parameters, changed by the options below) and of the paper's vectors and other classifiers on the "
+        "same folds. With --model: score that model (or, with --model alone, the bundled one) on DATASET_DIR, "
+        "no cross-validation: the held-out figure."))
     p.add_argument("dataset", metavar="DATASET_DIR")
+    p.add_argument("--model", nargs="?", const="", default=None, metavar="MODEL",
+                   help="score this model file on DATASET_DIR (no value: the bundled model)")
+    p.add_argument("--paper", action="store_true",
+                   help="the paper's exact method: [BoF | TH], K_N 3, no shape block")
     p.add_argument("--folds", type=int, default=10, help="folds (default %(default)s)")
-    p.add_argument("--seed", type=int, default=0, help="seed (default %(default)s)")
+    p.add_argument("--fold-seed", type=int, default=0, help="fold shuffling seed (default %(default)s)")
     p.add_argument("--report-dir", default="evaluation-report", help="output folder (default %(default)s)")
     p.add_argument("--sweep", action="store_true", help="add the N_w x key point density sweep")
+    _add_param_options(p, "the bundled model's")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (--model; default: CPU count)")
     p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser("extract", help="propose the features (face groups) of a part as a feature map",

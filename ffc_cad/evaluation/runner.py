@@ -126,13 +126,14 @@ def _recommend(comparison: list[dict[str, Any]], classifier: str | None = None) 
             "accuracy_std": best["accuracy_std"], "min_recall": _min_recall(best)}
 
 
-def _json_safe(x: Any) -> Any:
+def json_safe(x: Any) -> Any:
+    """``x`` with NumPy values as plain Python ones and NaN as None (strict JSON)."""
     if isinstance(x, dict):
-        return {str(k): _json_safe(v) for k, v in x.items()}
+        return {str(k): json_safe(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
-        return [_json_safe(v) for v in x]
+        return [json_safe(v) for v in x]
     if isinstance(x, np.ndarray):
-        return _json_safe(x.tolist())
+        return json_safe(x.tolist())
     if isinstance(x, (np.floating, float)):
         return None if math.isnan(float(x)) else float(x)
     if isinstance(x, np.integer):
@@ -272,7 +273,7 @@ def evaluate_data(
         report.update(notes or {})
         report["goals"] = _goals(report)
         report["elapsed_s"] = time.perf_counter() - t_start
-        report = _json_safe(report)
+        report = json_safe(report)
         report["figures"] = _figures(report_dir, report, data, cv, params)
     finally:
         bar.close()

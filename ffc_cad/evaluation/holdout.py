@@ -1,0 +1,96 @@
+"""``ffc evaluate --model``: score a trained model on a labelled folder it never saw (no cross-validation).
+
+The folder is read by the training loader (:func:`ffc_cad.pipeline.describe_dataset`), described with
+the model's own parameters and classified by the model, so the figure is that of the model as shipped.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from ffc_cad.errors import OutputError
+from ffc_cad.evaluation.metrics import summarise
+from ffc_cad.evaluation.report_md import fmt
+from ffc_cad.evaluation.runner import json_safe
+from ffc_cad.evaluation.vectors import vector_label
+
+__all__ = ["HOLDOUT_SCHEMA", "score_model", "render_holdout_md"]
+
+HOLDOUT_SCHEMA = "ffc-holdout/1"
+
+
+def score_model(clf: Any, dataset_dir: str | Path, *, model_name: str, report_dir: str | Path | None = None,
+                workers: int | None = None, progress: Callable[[int, int, str], None] | None = None) -> dict[str, Any]:
+    """Classify every labelled feature of ``dataset_dir`` with ``clf`` and compare with the labels.
+
+    Args:
+        clf: a fitted :class:`~ffc_cad.learning.classifier.FeatureClassifier`.
+        dataset_dir: folder of ``PART.step`` + ``PART.features.json`` pairs with labels.
+        model_name: what the report calls the model (its file, or ``bundled``).
+        report_dir: when given, ``holdout.json`` and ``holdout.md`` are written there.
+        workers: worker processes for the description.
+        progress: called as ``progress(done, total, part)``.
+
+    Returns:
+        The report dict: accuracy, confusion, recall and precision per class, every feature's prediction.
+
+    Raises:
+        InputError: no maps, unlabelled features, bad parts or face references (as ``ffc train``).
+        OutputError: the report folder cannot be written.
+    """
+    from ffc_cad.pipeline import describe_dataset
+
+    params = clf.params_
+    if report_dir is not None:
+        report_dir = Path(report_dir)
+        try:
+            report_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise OutputError(f"cannot create the report folder ({exc.strerror})", report_dir) from None
+    data = describe_dataset(dataset_dir, params, progress=progress, workers=workers)
+    known = [str(c) for c in clf.classes_]
+    classes = known + sorted(set(data.labels) - set(known))  # a class the model lacks counts as an error
+    pred = [str(p) for p in clf.predict(data.descriptors)] if data.descriptors else []
+    kind = "combined+shape" if params.shape_weight else "combined"
+    res = summarise(data.labels, [np.arange(len(pred))], pred, classes, model_name,
+                    {"vector": vector_label(kind, params), "classifier": "FeatureClassifier",
+                     "k_neighbors": params.k_neighbors}).to_dict()
+    report = {
+        "schema": HOLDOUT_SCHEMA, "dataset": str(dataset_dir), "model": model_name, "params": params.to_dict(),
+        "n_features": len(pred), "classes": classes, "accuracy": res["accuracy"], "recall": res["recall"],
+        "precision": res["precision"], "confusion": res["confusion"], "config": res["config"],
+        "features": [{"id": i, "label": t, "predicted": p} for i, t, p in zip(data.ids, data.labels, pred)],
+        "skipped": [{"id": i, "reason": r} for i, r in data.skipped],
+    }
+    report = json_safe(report)
+    if report_dir is not None:
+        from ffc_cad.fileio import atomic_write_text
+
+        atomic_write_text(report_dir / "holdout.json", json.dumps(report, indent=1, allow_nan=False) + "\n")
+        atomic_write_text(report_dir / "holdout.md", render_holdout_md(report))
+    return report
+
+
+def render_holdout_md(report: dict[str, Any]) -> str:
+    """The hold-out report as Markdown: the confusion matrix, recall and the misclassified features."""
+    classes = report["classes"]
+    c = report["config"]
+    lines = [f"# Hold-out score of `{report['model']}` on `{report['dataset']}`", "",
+             f"{report['n_features']} features; model: `FeatureClassifier`, vector {c['vector']}, "
+             f"K_N {c['k_neighbors']}. **Accuracy {fmt(report['accuracy'])}**.", "",
+             "| True \\ Predicted | " + " | ".join(classes) + " | Recall |",
+             "|" + "---|" * (len(classes) + 2)]
+    for i, t in enumerate(classes):
+        lines.append(f"| {t} | " + " | ".join(str(v) for v in report["confusion"][i])
+                     + f" | {fmt(report['recall'].get(t))} |")
+    wrong = [f for f in report["features"] if f["label"] != f["predicted"]]
+    lines += ["", f"Misclassified ({len(wrong)}):", ""]
+    lines += [f"- `{f['id']}`: {f['label']} -> {f['predicted']}" for f in wrong]
+    if report["skipped"]:
+        lines += ["", f"Left out ({len(report['skipped'])}):", ""]
+        lines += [f"- `{s['id']}`: {s['reason']}" for s in report["skipped"]]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,57 @@
+"""Apply another classifier recipe (K_N, block weights) to a trained model without retraining.
+
+A model stores its codebook and its training vectors ``[w_b·BoF | w_t·TH | w_s·shape]``. K_N and the
+block weights do not change the codebook or the descriptors, so a model with other values of them is
+the same codebook with the stored blocks re-scaled (a block can be dropped, not added). Anything that
+changes the descriptors or the codebook (N_w, seeds, TH range or sign, mesh, key points) needs
+``ffc train``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import fields
+
+import numpy as np
+
+from ffc_cad.descriptors.proportions import N_PROPORTIONS
+from ffc_cad.learning.classifier import FeatureClassifier
+from ffc_cad.params import Params
+
+__all__ = ["RECIPE_FIELDS", "with_recipe"]
+
+#: the fields that :func:`with_recipe` may change
+RECIPE_FIELDS: tuple[str, ...] = ("k_neighbors", "bof_weight", "th_weight", "shape_weight")
+
+
+def with_recipe(clf: FeatureClassifier, params: Params) -> FeatureClassifier:
+    """The fitted ``clf`` with the K_N and block weights of ``params``.
+
+    Args:
+        clf: a fitted classifier with a codebook (e.g. a loaded model).
+        params: the new parameters; every field outside :data:`RECIPE_FIELDS` must equal the model's.
+
+    Returns:
+        A new fitted classifier; it predicts exactly as one trained with ``params`` on the same data.
+
+    Raises:
+        ValueError: a descriptor or codebook setting differs, or a block absent from the model is asked for.
+    """
+    old = clf.params_
+    changed = [f.name for f in fields(Params) if f.name not in RECIPE_FIELDS
+               and getattr(old, f.name) != getattr(params, f.name)]
+    if changed:
+        raise ValueError(f"{', '.join(changed)} change the descriptors or the codebook: retrain with ffc train")
+    widths = (old.n_words, old.th_bins, old.orient_bins + N_PROPORTIONS)
+    blocks, start = [], 0
+    for w_old, w_new, n, name in zip((old.bof_weight, old.th_weight, old.shape_weight),
+                                     (params.bof_weight, params.th_weight, params.shape_weight), widths,
+                                     ("BoF", "TH", "shape")):
+        if not w_old:
+            if w_new:
+                raise ValueError(f"the model has no {name} block: retrain with ffc train")
+            continue
+        if w_new:
+            blocks.append(clf.vectors_[:, start:start + n] * (w_new / w_old))
+        start += n
+    return FeatureClassifier.from_arrays(params, clf.bof_.codebook_, np.hstack(blocks), clf.labels_, clf.classes_,
+                                         clf.feature_ids_, clf.metadata_)
