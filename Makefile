@@ -6,7 +6,7 @@ BIN     = $(VENV)/bin
 OUT    ?= out
 MODEL_SEED ?= 2026
 
-.PHONY: setup demo test freecad-deps freecad-install model samples bench clean
+.PHONY: setup demo test freecad-deps freecad-install model samples bench figures clean
 
 setup: $(VENV)/.installed
 
@@ -48,6 +48,11 @@ samples: setup
 
 bench: setup
 	$(BIN)/python benchmarks/pipeline.py
+
+# Every number in the README's evaluation, generalisation and benchmark tables: writes docs/evaluation,
+# docs/benchmarks and the tables in README.md (long: see README, "Evaluation"; not part of `make test`).
+figures: setup
+	FFC_WORKERS=$${FFC_WORKERS:-2} $(BIN)/python benchmarks/figures.py
 
 clean:
 	rm -rf $(OUT) build .pytest_cache

@@ -48,7 +48,7 @@ def fmt(xs: list[float]) -> str:
     return f"{statistics.median(xs):7.3f}" + (f" ± {statistics.pstdev(xs):.3f}" if len(xs) > 1 else "")
 
 
-def identification(repeat: int) -> None:
+def identification(repeat: int) -> dict:
     from ffc_cad import api
     from ffc_cad.cad.reader import load_part
     from ffc_cad.featuremap import make_feature_map, save_feature_map
@@ -91,6 +91,12 @@ def identification(repeat: int) -> None:
             print(f"  {label:<34} {fmt(stages[k])}")
     print(f"  {'identification (kp+PFH+TH+BoF+kNN)':<34} {fmt(totals)}   (paper: ~31 s)")
     print(f"  {'STEP-to-labels, incl. STEP output':<34} {fmt(step_to_labels)}")
+    med = {k: statistics.median(v) for k, v in stages.items()}
+    return {"schema": "ffc-benchmark-pipeline/1", "feature": "hollow boss on a plate (benchmarks/pipeline.py)",
+            "n_vertices": nv, "n_keypoints": nk, "repeat": repeat, "cores": os.cpu_count(),
+            "python": sys.version.split()[0], "median_s": med, "runs_s": stages,
+            "identification_median_s": statistics.median(totals),
+            "step_to_labels_median_s": statistics.median(step_to_labels)}
 
 
 def learning(workers: int | None) -> None:
@@ -129,9 +135,15 @@ def main() -> int:
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--skip-learning", action="store_true")
     ap.add_argument("--workers", type=int, default=None)
+    ap.add_argument("--json", type=Path, default=None, help="also write the identification timings here (JSON)")
     args = ap.parse_args()
     print(f"ffc-cad benchmark on {os.cpu_count()} cores, Python {sys.version.split()[0]}")
-    identification(args.repeat)
+    result = identification(args.repeat)
+    if args.json is not None:
+        import json
+
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(result, indent=1) + "\n")
     if not args.skip_learning:
         learning(args.workers)
     return 0

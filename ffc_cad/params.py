@@ -11,10 +11,13 @@ from dataclasses import asdict, dataclass, fields
 from enum import Enum
 from typing import Any
 
-__all__ = ["ThicknessSign", "KeypointSampler", "LOCAL_DESCRIPTORS", "ParamsError", "Params"]
+__all__ = ["ThicknessSign", "KeypointSampler", "LOCAL_DESCRIPTORS", "CLASSIFIER_FIELDS", "ParamsError", "Params"]
 
 #: the values of ``Params.local_descriptor``
 LOCAL_DESCRIPTORS: tuple[str, ...] = ("pfh", "fpfh")
+#: fields that only the codebook and the classifier read: the per-feature descriptors do not depend on them
+CLASSIFIER_FIELDS: tuple[str, ...] = ("n_words", "codebook_n_init", "k_neighbors", "bof_weight", "th_weight",
+                                      "shape_weight")
 
 
 class ParamsError(ValueError):
@@ -167,6 +170,10 @@ class Params:
             elif isinstance(v, tuple):
                 out[k] = list(v)
         return out
+
+    def descriptor_dict(self) -> dict[str, Any]:
+        """:meth:`to_dict` without :data:`CLASSIFIER_FIELDS`: equal for parameters that describe alike."""
+        return {k: v for k, v in self.to_dict().items() if k not in CLASSIFIER_FIELDS}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "Params":

@@ -64,7 +64,7 @@ def code_version() -> str:
 
 def cache_key(params: Params, source: str) -> str:
     """Entry name for ``params`` applied to the files hashed as ``source`` by the current code."""
-    h = hashlib.sha256(json.dumps(params.to_dict(), sort_keys=True).encode())
+    h = hashlib.sha256(json.dumps(params.descriptor_dict(), sort_keys=True).encode())
     h.update(source.encode())
     h.update(code_version().encode())
     return h.hexdigest()[:32]

@@ -18,7 +18,7 @@ from ffc_cad.evaluation.report_md import fmt
 from ffc_cad.evaluation.runner import json_safe
 from ffc_cad.evaluation.vectors import vector_label
 
-__all__ = ["HOLDOUT_SCHEMA", "score_model", "render_holdout_md"]
+__all__ = ["HOLDOUT_SCHEMA", "score_model", "score_described", "render_holdout_md"]
 
 HOLDOUT_SCHEMA = "ffc-holdout/1"
 
@@ -44,14 +44,31 @@ def score_model(clf: Any, dataset_dir: str | Path, *, model_name: str, report_di
     """
     from ffc_cad.pipeline import describe_dataset
 
-    params = clf.params_
     if report_dir is not None:
         report_dir = Path(report_dir)
         try:
             report_dir.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise OutputError(f"cannot create the report folder ({exc.strerror})", report_dir) from None
-    data = describe_dataset(dataset_dir, params, progress=progress, workers=workers)
+    data = describe_dataset(dataset_dir, clf.params_, progress=progress, workers=workers)
+    return score_described(clf, data, model_name=model_name, dataset=str(dataset_dir), report_dir=report_dir)
+
+
+def score_described(clf: Any, data: Any, *, model_name: str, dataset: str,
+                    report_dir: Path | None = None) -> dict[str, Any]:
+    """:func:`score_model` on features already described with the model's parameters.
+
+    Args:
+        clf: the fitted classifier.
+        data: a :class:`ffc_cad.pipeline.DatasetDescriptors` (described with ``clf.params_``' descriptor settings).
+        model_name: what the report calls the model.
+        dataset: what the report calls the folder.
+        report_dir: an existing folder for ``holdout.json`` and ``holdout.md``, or None.
+
+    Returns:
+        The report dict (see :func:`score_model`).
+    """
+    params = clf.params_
     known = [str(c) for c in clf.classes_]
     classes = known + sorted(set(data.labels) - set(known))  # a class the model lacks counts as an error
     pred = [str(p) for p in clf.predict(data.descriptors)] if data.descriptors else []
@@ -60,7 +77,7 @@ def score_model(clf: Any, dataset_dir: str | Path, *, model_name: str, report_di
                     {"vector": vector_label(kind, params), "classifier": "FeatureClassifier",
                      "k_neighbors": params.k_neighbors}).to_dict()
     report = {
-        "schema": HOLDOUT_SCHEMA, "dataset": str(dataset_dir), "model": model_name, "params": params.to_dict(),
+        "schema": HOLDOUT_SCHEMA, "dataset": dataset, "model": model_name, "params": params.to_dict(),
         "n_features": len(pred), "classes": classes, "accuracy": res["accuracy"], "recall": res["recall"],
         "precision": res["precision"], "confusion": res["confusion"], "config": res["config"],
         "features": [{"id": i, "label": t, "predicted": p} for i, t, p in zip(data.ids, data.labels, pred)],

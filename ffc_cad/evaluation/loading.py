@@ -25,7 +25,7 @@ Tick = Callable[[], None]
 
 
 def _key(dataset_dir: Path, params: Params) -> tuple[str, str]:
-    return str(Path(dataset_dir).resolve()), json.dumps(params.to_dict(), sort_keys=True)
+    return str(Path(dataset_dir).resolve()), json.dumps(params.descriptor_dict(), sort_keys=True)
 
 
 def clear_memo() -> None:
@@ -130,7 +130,7 @@ def redescribe(base: EvalData, params: Params, memo_key: tuple[str, str] | None 
 
     if base.meshes is None:
         raise ValueError("re-description needs the feature meshes")
-    key = None if memo_key is None else (memo_key[0], json.dumps(params.to_dict(), sort_keys=True))
+    key = None if memo_key is None else (memo_key[0], json.dumps(params.descriptor_dict(), sort_keys=True))
     if key is not None and key in _MEMO:
         return _MEMO[key]
     sources = base.extra.get("sources") or [""] * len(base)
