@@ -87,10 +87,19 @@ def _cv_row(r: dict) -> dict:
     return {k: r[k] for k in ("accuracy", "accuracy_mean", "accuracy_std", "recall", "confusion", "config")}
 
 
+def _described(folder: Path, params, workers: int | None):
+    """The training loader's description of ``folder``, through the evaluation's cache and memo."""
+    from ffc_cad.evaluation.loading import load_eval_data
+    from ffc_cad.pipeline import DatasetDescriptors
+
+    d = load_eval_data(folder, params, cache_dir=os.environ.get("FFC_EVAL_CACHE"), workers=workers)
+    return DatasetDescriptors(list(d.descriptors), list(d.labels), list(d.ids), [len(m.vertices) for m in d.meshes],
+                              list(d.timings), [(s["id"], s["reason"]) for s in d.extra.get("skipped", [])])
+
+
 def _generalisation(eval_dir: Path, model, shipped, paper, workers: int | None) -> dict:
     from ffc_cad.evaluation.holdout import score_described
     from ffc_cad.learning.recipe import with_recipe
-    from ffc_cad.pipeline import describe_dataset
 
     sets = [("paper-like-s1", "generated paper-like set, seed 1", BUILD / "paper-like-s1"),
             ("independent-generator", "independent generator, `benchmarks/holdout/parts` (written without reading ours)",
@@ -105,7 +114,7 @@ def _generalisation(eval_dir: Path, model, shipped, paper, workers: int | None) 
             print("skipped the real parts: ../shared/realparts is absent", flush=True)
             continue
         t0 = time.perf_counter()
-        data = describe_dataset(folder, shipped, workers=workers)
+        data = _described(folder, shipped, workers)
         entry = {"slug": slug, "label": label, "folder": _rel(folder), "n_features": len(data.labels)}
         for name, clf in recipes.items():
             rdir = eval_dir / (f"holdout-{slug}" + ("" if name == "shipped" else "-paper"))

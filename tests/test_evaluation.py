@@ -330,6 +330,7 @@ def test_run_evaluation_skips_unusable_features(tmp_path, monkeypatch):
         return [Described(f, by_id[(Path(part_path).name, f.id)]) for f in features]
 
     monkeypatch.setattr(pipeline, "describe_part_features", fake_describe)
+    monkeypatch.setenv("FFC_WORKERS", "1")  # the fakes live in this process
     monkeypatch.setattr(reader, "load_part", lambda path: type("Part", (), {"n_faces": 100})())
     clear_memo()
     rep = run_evaluation(tmp_path, folds=3, report_dir=tmp_path / "rep", params=Params(n_words=5), progress=False,
@@ -403,6 +404,7 @@ def test_evaluation_loader_rejects_a_bad_face_reference_like_train(tmp_path, mon
                                                           "features": feats}))
     monkeypatch.setattr(reader, "load_part", lambda path: type("Part", (), {"n_faces": 10})())
     monkeypatch.setattr(pipeline, "describe_part_features", lambda *a, **k: pytest.fail("described a bad map"))
+    monkeypatch.setenv("FFC_WORKERS", "1")  # the fakes live in this process
     clear_memo()
     with pytest.raises(InputError, match="Face40"):
         load_eval_data(tmp_path, Params())

@@ -34,7 +34,7 @@ def clear_memo() -> None:
 
 
 def load_eval_data(dataset_dir: str | Path, params: Params, tick: Tick | None = None,
-                   cache_dir: str | Path | None = None) -> EvalData:
+                   cache_dir: str | Path | None = None, workers: int | None = None) -> EvalData:
     """Tessellate and describe every labelled feature of ``dataset_dir`` (memoised).
 
     Args:
@@ -42,6 +42,8 @@ def load_eval_data(dataset_dir: str | Path, params: Params, tick: Tick | None = 
         params: method parameters.
         tick: called once per part.
         cache_dir: optional on-disk cache (see :mod:`ffc_cad.evaluation.cache`).
+        workers: processes describing the parts not in the cache (default
+            :func:`ffc_cad.pipeline.default_workers`); the result does not depend on it.
 
     Returns:
         The :class:`EvalData`, with meshes; ``extra["sources"]`` holds each feature's file hash,
@@ -55,7 +57,7 @@ def load_eval_data(dataset_dir: str | Path, params: Params, tick: Tick | None = 
     """
     from ffc_cad.evaluation.cache import cache_key, load_part_entry, save_part, source_hash
     from ffc_cad.featuremap import load_feature_map
-    from ffc_cad.pipeline import describe_labelled_map, find_feature_maps
+    from ffc_cad.pipeline import find_feature_maps
 
     key = _key(Path(dataset_dir), params)
     if key in _MEMO:
@@ -64,18 +66,22 @@ def load_eval_data(dataset_dir: str | Path, params: Params, tick: Tick | None = 
     entries: list[dict[str, Any]] = []
     sources: list[str] = []
     skipped: list[dict[str, str]] = []
-    for m in maps:
-        fmap = load_feature_map(m)
+    fmaps = [load_feature_map(m) for m in maps]
+    for m, fmap in zip(maps, fmaps):
         unlabelled = [f.id for f in fmap.features if f.label is None]
         if unlabelled:
             raise InputError(f"feature {unlabelled[0]!r} has no label (evaluation needs labelled data)", m)
-        part_entries = None
-        src = ""
-        if cache_dir is not None and fmap.part_path().is_file():
-            src = source_hash(m, fmap.part_path())
-            part_entries = load_part_entry(Path(cache_dir), cache_key(params, src), skipped)
-        if part_entries is None:
-            lp = describe_labelled_map(m, params)
+    srcs = [source_hash(m, f.part_path()) if cache_dir is not None and f.part_path().is_file() else ""
+            for m, f in zip(maps, fmaps)]
+    cached_skipped: list[list[dict[str, str]]] = [[] for _ in maps]
+    cached = [None if not src else load_part_entry(Path(cache_dir), cache_key(params, src), sk)  # type: ignore[arg-type]
+              for src, sk in zip(srcs, cached_skipped)]
+    fresh = _describe_maps([m for m, c in zip(maps, cached) if c is None], params, workers)
+    for m, fmap, src, part_entries, sk in zip(maps, fmaps, srcs, cached, cached_skipped):
+        if part_entries is not None:
+            skipped += sk
+        else:
+            lp = fresh[m]
             labels = {f"{lp.part}#{f.id}": str(f.label) for f in fmap.features}
             part_skipped = [{"id": fid, "label": labels.get(fid, ""), "reason": why} for fid, why in lp.skipped]
             skipped += part_skipped
@@ -95,6 +101,21 @@ def load_eval_data(dataset_dir: str | Path, params: Params, tick: Tick | None = 
     data.extra["skipped"] = skipped
     _MEMO[key] = data
     return data
+
+
+def _describe_maps(maps: list[Path], params: Params, workers: int | None) -> dict[Path, Any]:
+    """:func:`ffc_cad.pipeline.describe_labelled_map` of each map, in worker processes when there are several."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from ffc_cad.pipeline import default_workers, describe_labelled_map
+
+    n = min(workers or default_workers(), len(maps))
+    if n <= 1:
+        return {m: describe_labelled_map(m, params) for m in maps}
+    # spawn, not fork: OCCT and gmsh keep global state that must not be shared with a child
+    with ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn")) as pool:
+        return dict(zip(maps, pool.map(describe_labelled_map, maps, [params] * len(maps))))
 
 
 def _from_entries(entries: list[dict[str, Any]], meshes: list[Any] | None = None) -> EvalData:
