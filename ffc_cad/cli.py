@@ -19,7 +19,7 @@ from typing import Callable, Sequence
 from ffc_cad import __version__
 from ffc_cad.errors import ExitCode, FFCError, InputError
 from ffc_cad.fileio import check_writable
-from ffc_cad.params import Params, ThicknessSign
+from ffc_cad.params import Params, ParamsError, ThicknessSign
 
 __all__ = ["main", "build_parser"]
 
@@ -41,11 +41,37 @@ def _progress_printer(label: str) -> Callable[[int, int, str], None] | None:
 
 
 def _out_path(value: str | None) -> Path | None:
+    """An output that may go to stdout: None for ``-`` (or not given), else a checked path."""
     if value is None or value == "-":
         return None
     p = Path(value)
     check_writable(p)
     return p
+
+
+def _file_path(value: str | None, option: str) -> Path | None:
+    """An output that must be a file (a STEP, a model): ``-`` is refused before any work."""
+    if value == "-":
+        raise InputError(f"{option} -: this output cannot go to stdout; give a file name")
+    return _out_path(value)
+
+
+#: ``ffc train`` / ``ffc evaluate`` options -> Params fields
+_PARAM_OPTIONS = {"seed": "seed", "n_words": "n_words", "k": "k_neighbors", "th_sign": "th_sign",
+                  "th_max_mm": "th_max_mm", "th_weight": "th_weight", "shape_weight": "shape_weight",
+                  "edge_mm": "target_edge_mm"}
+
+
+def _params_from_args(base: Params, args: argparse.Namespace) -> Params:
+    """``base`` with the options that were given; a bad value raises ParamsError before any work."""
+    given = {field: getattr(args, opt) for opt, field in _PARAM_OPTIONS.items() if getattr(args, opt, None) is not None}
+    return Params.from_dict({**base.to_dict(), **given})
+
+
+def _workers(args: argparse.Namespace) -> int | None:
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers must be at least 1, got {args.workers}")
+    return args.workers
 
 
 def cmd_classify(args: argparse.Namespace) -> int:
@@ -54,7 +80,7 @@ def cmd_classify(args: argparse.Namespace) -> int:
 
     part = Path(args.part)
     report_path = _out_path(args.report)
-    step_path = _out_path(args.out)
+    step_path = _file_path(args.out, "--out")
     for p in (report_path, step_path):
         if p is not None and p.resolve() == part.resolve():
             raise InputError("an output path is the input file (the input is never overwritten)", p)
@@ -90,22 +116,10 @@ def cmd_classify(args: argparse.Namespace) -> int:
 def cmd_train(args: argparse.Namespace) -> int:
     from ffc_cad import api
 
-    out = _out_path(args.out)
-    base = Params()
-    params = Params.from_dict(
-        {
-            **base.to_dict(),
-            "seed": args.seed,
-            "n_words": args.n_words,
-            "k_neighbors": args.k,
-            "th_sign": args.th_sign,
-            "th_max_mm": args.th_max_mm,
-            "th_weight": args.th_weight,
-            "shape_weight": args.shape_weight,
-            "target_edge_mm": args.edge_mm,
-        }
-    )
-    clf = api.train(args.dataset, params=params, out=out, progress=_progress_printer("describing"), workers=args.workers)
+    params = _params_from_args(Params(), args)
+    workers = _workers(args)
+    out = _file_path(args.out, "--out")
+    clf = api.train(args.dataset, params=params, out=out, progress=_progress_printer("describing"), workers=workers)
     for fid, reason in clf.metadata_.get("skipped", []):
         print(f"warning: left out {fid}: {reason}", file=sys.stderr)
     counts = {str(c): int((clf.labels_ == i).sum()) for i, c in enumerate(clf.classes_)}
@@ -125,6 +139,7 @@ def cmd_synth(args: argparse.Namespace) -> int:
         families=args.families,
         preset=args.preset,
         gallery=args.gallery,
+        overwrite=args.overwrite,
     )
     feats = ", ".join(f"{k} {v}" for k, v in sorted(summary.features.items()))
     print(
@@ -137,23 +152,50 @@ def cmd_synth(args: argparse.Namespace) -> int:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
+    from ffc_cad import api
     from ffc_cad.evaluation import run_evaluation
+    from ffc_cad.evaluation.recipes import evaluation_params
 
     report_dir = Path(args.report_dir)
     if report_dir.exists() and not report_dir.is_dir():
         raise InputError("--report-dir is not a folder", report_dir)
+    model = api.load_model(args.model or None)  # the held-out model, or the shipped recipe to cross-validate
+    overrides = {field: getattr(args, opt) for opt, field in _PARAM_OPTIONS.items() if getattr(args, opt) is not None}
+    params = evaluation_params(model.params_, overrides, paper=args.paper)
+    workers = _workers(args)
+    if args.model is not None:
+        return _evaluate_model(model, params, args, report_dir, workers)
     result = run_evaluation(
         Path(args.dataset),
         folds=args.folds,
-        seed=args.seed,
+        seed=args.fold_seed,
         report_dir=report_dir,
         sweep=args.sweep,
+        params=params,
         progress=sys.stderr.isatty(),
     )
     summary = result.get("summary") if isinstance(result, dict) else None
     if summary:
         print(summary if isinstance(summary, str) else json.dumps(summary, indent=2))
     print(f"report: {report_dir / 'report.md'}")
+    return ExitCode.OK
+
+
+def _evaluate_model(model, params: Params, args: argparse.Namespace, report_dir: Path, workers: int | None) -> int:
+    from ffc_cad.evaluation.holdout import score_model
+    from ffc_cad.learning.recipe import with_recipe
+
+    try:
+        clf = with_recipe(model, params)
+    except ValueError as exc:
+        raise InputError(str(exc), args.model or None) from None
+    name = args.model or "bundled"
+    rep = score_model(clf, Path(args.dataset), model_name=name, report_dir=report_dir, workers=workers,
+                      progress=_progress_printer("describing"))
+    rec = ", ".join(f"{c} {v:.3f}" for c, v in rep["recall"].items() if v is not None)
+    print(f"{rep['n_features']} features, {name} model ({rep['config']['vector']}, K_N {rep['config']['k_neighbors']}): "
+          f"accuracy {rep['accuracy']:.3f} (recall {rec})")
+    print(f"report: {report_dir / 'holdout.md'}")
     return ExitCode.OK
 
 
@@ -184,7 +226,7 @@ def cmd_label(args: argparse.Namespace) -> int:
     from ffc_cad.featuremap import load_feature_map
 
     part_path = Path(args.part)
-    out = _out_path(args.out)
+    out = _file_path(args.out, "--out")
     if out is not None and part_path.exists() and out.resolve() == part_path.resolve():
         raise InputError("the output path is the input file (the input is never overwritten)", out)
     fmap = load_feature_map(args.features)
@@ -225,6 +267,21 @@ def cmd_model(args: argparse.Namespace) -> int:
     return ExitCode.OK
 
 
+def _add_param_options(p: argparse.ArgumentParser, base: str) -> None:
+    """The method options of ``ffc train`` and ``ffc evaluate``; unset ones keep ``base``'s values."""
+    d = Params()
+    p.add_argument("--seed", type=int, help=f"seed of key points and codebook ({base}: {d.seed})")
+    p.add_argument("--n-words", type=int, help=f"visual words N_w ({base}: {d.n_words})")
+    p.add_argument("-k", type=int, help=f"neighbours K_N ({base}: {d.k_neighbors})")
+    p.add_argument("--th-sign", choices=[s.value for s in ThicknessSign],
+                   help=f"thickness histogram pairs ({base}: {d.th_sign.value})")
+    p.add_argument("--th-max-mm", type=float, help=f"thickness range in mm ({base}: {d.th_max_mm:g})")
+    p.add_argument("--th-weight", type=float, help=f"weight of the TH block ({base}: {d.th_weight:g})")
+    p.add_argument("--shape-weight", type=float,
+                   help=f"weight of the orientation-and-proportion block; 0 = the paper's vector ({base}: {d.shape_weight:g})")
+    p.add_argument("--edge-mm", type=float, help=f"mesh edge length in mm ({base}: {d.target_edge_mm:g})")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="ffc",
@@ -252,18 +309,7 @@ def build_parser() -> argparse.ArgumentParser:
         "Any lower-case labels are classes: new classes need only labelled samples."))
     p.add_argument("dataset", metavar="DATASET_DIR")
     p.add_argument("--out", metavar="MODEL", required=True, help="model file to write (.npz)")
-    d = Params()
-    p.add_argument("--seed", type=int, default=d.seed, help="seed of key points and codebook (default %(default)s)")
-    p.add_argument("--n-words", type=int, default=d.n_words, help="visual words N_w (default %(default)s)")
-    p.add_argument("-k", type=int, default=d.k_neighbors, help="neighbours K_N (default %(default)s)")
-    p.add_argument("--th-sign", choices=[s.value for s in ThicknessSign], default=d.th_sign.value,
-                   help="thickness histogram pairs (default %(default)s)")
-    p.add_argument("--th-max-mm", type=float, default=d.th_max_mm, help="thickness range (default %(default)s mm)")
-    p.add_argument("--th-weight", type=float, default=d.th_weight,
-                   help="weight of the TH block in the combined vector (default %(default)s)")
-    p.add_argument("--shape-weight", type=float, default=d.shape_weight,
-                   help="weight of the orientation-and-proportion block; 0 = the paper's vector (default %(default)s)")
-    p.add_argument("--edge-mm", type=float, default=d.target_edge_mm, help="mesh edge length (default %(default)s mm)")
+    _add_param_options(p, "the defaults of ffc_cad.params.Params")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: CPU count)")
     p.set_defaults(func=cmd_train)
 
@@ -276,14 +322,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--families", nargs="+", metavar="FAMILY", help="restrict to these feature families")
     p.add_argument("--preset", choices=["paper-like", "large"], help="a benchmark dataset: paper-like = 75 boss / 87 rib / 23 other, large = 200 each")
     p.add_argument("--gallery", action="store_true", help="also write gallery.png")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an earlier ffc synth output in OUT_DIR (otherwise OUT_DIR must be new or empty)")
     p.set_defaults(func=cmd_synth)
 
-    p = sub.add_parser("evaluate", help="cross-validate on a labelled dataset (the paper's Tables 2-3, Fig. 10)")
+    p = sub.add_parser("evaluate", help="cross-validate on a labelled dataset (the paper's Tables 2-3, Fig. 10), "
+                       "or score a model on one", description=(
+        "Without --model: stratified k-fold cross-validation of the shipped recipe (the bundled model's "
+        "parameters, changed by the options below) and of the paper's vectors and other classifiers on the "
+        "same folds. With --model: score that model (or, with --model alone, the bundled one) on DATASET_DIR, "
+        "no cross-validation: the held-out figure."))
     p.add_argument("dataset", metavar="DATASET_DIR")
+    p.add_argument("--model", nargs="?", const="", default=None, metavar="MODEL",
+                   help="score this model file on DATASET_DIR (no value: the bundled model)")
+    p.add_argument("--paper", action="store_true",
+                   help="the paper's exact method: [BoF | TH], K_N 3, no shape block")
     p.add_argument("--folds", type=int, default=10, help="folds (default %(default)s)")
-    p.add_argument("--seed", type=int, default=0, help="seed (default %(default)s)")
+    p.add_argument("--fold-seed", type=int, default=0, help="fold shuffling seed (default %(default)s)")
     p.add_argument("--report-dir", default="evaluation-report", help="output folder (default %(default)s)")
     p.add_argument("--sweep", action="store_true", help="add the N_w x key point density sweep")
+    _add_param_options(p, "the bundled model's")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (--model; default: CPU count)")
     p.set_defaults(func=cmd_evaluate)
 
     p = sub.add_parser("extract", help="propose the features (face groups) of a part as a feature map",
@@ -317,9 +376,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
-    except FFCError as exc:
+    except (FFCError, ParamsError) as exc:  # ParamsError: a bad option value, found before any work
         print(f"error: {exc}", file=sys.stderr)
-        return int(exc.exit_code)
+        return int(getattr(exc, "exit_code", ExitCode.BAD_INPUT))
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return int(ExitCode.INTERRUPTED)

@@ -25,7 +25,7 @@ Tick = Callable[[], None]
 
 
 def _key(dataset_dir: Path, params: Params) -> tuple[str, str]:
-    return str(Path(dataset_dir).resolve()), json.dumps(params.to_dict(), sort_keys=True)
+    return str(Path(dataset_dir).resolve()), json.dumps(params.descriptor_dict(), sort_keys=True)
 
 
 def clear_memo() -> None:
@@ -34,7 +34,7 @@ def clear_memo() -> None:
 
 
 def load_eval_data(dataset_dir: str | Path, params: Params, tick: Tick | None = None,
-                   cache_dir: str | Path | None = None) -> EvalData:
+                   cache_dir: str | Path | None = None, workers: int | None = None) -> EvalData:
     """Tessellate and describe every labelled feature of ``dataset_dir`` (memoised).
 
     Args:
@@ -42,6 +42,8 @@ def load_eval_data(dataset_dir: str | Path, params: Params, tick: Tick | None = 
         params: method parameters.
         tick: called once per part.
         cache_dir: optional on-disk cache (see :mod:`ffc_cad.evaluation.cache`).
+        workers: processes describing the parts not in the cache (default
+            :func:`ffc_cad.pipeline.default_workers`); the result does not depend on it.
 
     Returns:
         The :class:`EvalData`, with meshes; ``extra["sources"]`` holds each feature's file hash,
@@ -49,11 +51,13 @@ def load_eval_data(dataset_dir: str | Path, params: Params, tick: Tick | None = 
         ``min_keypoints``): they are left out of the evaluation and listed in the report.
 
     Raises:
-        InputError: missing or empty folder, unlabelled features, unreadable parts.
+        InputError: missing or empty folder, unlabelled features, unreadable parts, face references
+            the part does not have: the checks of ``ffc train``, whose loader
+            (:func:`ffc_cad.pipeline.describe_labelled_map`) this is.
     """
     from ffc_cad.evaluation.cache import cache_key, load_part_entry, save_part, source_hash
     from ffc_cad.featuremap import load_feature_map
-    from ffc_cad.pipeline import describe_part_features, find_feature_maps
+    from ffc_cad.pipeline import find_feature_maps
 
     key = _key(Path(dataset_dir), params)
     if key in _MEMO:
@@ -62,27 +66,28 @@ def load_eval_data(dataset_dir: str | Path, params: Params, tick: Tick | None = 
     entries: list[dict[str, Any]] = []
     sources: list[str] = []
     skipped: list[dict[str, str]] = []
-    for m in maps:
-        fmap = load_feature_map(m)
+    fmaps = [load_feature_map(m) for m in maps]
+    for m, fmap in zip(maps, fmaps):
         unlabelled = [f.id for f in fmap.features if f.label is None]
         if unlabelled:
             raise InputError(f"feature {unlabelled[0]!r} has no label (evaluation needs labelled data)", m)
-        part_entries = None
-        src = ""
-        if cache_dir is not None and fmap.part_path().is_file():
-            src = source_hash(m, fmap.part_path())
-            part_entries = load_part_entry(Path(cache_dir), cache_key(params, src), skipped)
-        if part_entries is None:
-            part_skipped: list[dict[str, str]] = []
-            try:
-                described = describe_part_features(fmap.part_path(), fmap.features, params)
-            except InputError:  # one by one, so that a single unusable feature is skipped, not fatal
-                described = _describe_one_by_one(fmap, params, part_skipped)
+    srcs = [source_hash(m, f.part_path()) if cache_dir is not None and f.part_path().is_file() else ""
+            for m, f in zip(maps, fmaps)]
+    cached_skipped: list[list[dict[str, str]]] = [[] for _ in maps]
+    cached = [None if not src else load_part_entry(Path(cache_dir), cache_key(params, src), sk)  # type: ignore[arg-type]
+              for src, sk in zip(srcs, cached_skipped)]
+    fresh = _describe_maps([m for m, c in zip(maps, cached) if c is None], params, workers)
+    for m, fmap, src, part_entries, sk in zip(maps, fmaps, srcs, cached, cached_skipped):
+        if part_entries is not None:
+            skipped += sk
+        else:
+            lp = fresh[m]
+            labels = {f"{lp.part}#{f.id}": str(f.label) for f in fmap.features}
+            part_skipped = [{"id": fid, "label": labels.get(fid, ""), "reason": why} for fid, why in lp.skipped]
             skipped += part_skipped
-            part_entries = [{"id": f"{Path(fmap.part).name}#{d.feature.id}", "label": str(d.feature.label),
-                             "descriptor": d.descriptor, "mesh": d.mesh,
+            part_entries = [{"id": fid, "label": str(d.feature.label), "descriptor": d.descriptor, "mesh": d.mesh,
                              "timings": {**dict(getattr(d.descriptor, "timings", {}) or {}), **d.timings}}
-                            for d in described]
+                            for fid, d in zip(lp.ids, lp.described)]
             if cache_dir is not None and src:
                 save_part(Path(cache_dir), cache_key(params, src), part_entries, part_skipped)
         entries += part_entries
@@ -98,19 +103,19 @@ def load_eval_data(dataset_dir: str | Path, params: Params, tick: Tick | None = 
     return data
 
 
-def _describe_one_by_one(fmap: Any, params: Params, skipped: list[dict[str, str]]) -> list[Any]:
-    """Describe the features of a part one at a time; record the unusable ones in ``skipped``."""
-    from ffc_cad.cad.reader import load_part
-    from ffc_cad.pipeline import describe_part_features
+def _describe_maps(maps: list[Path], params: Params, workers: int | None) -> dict[Path, Any]:
+    """:func:`ffc_cad.pipeline.describe_labelled_map` of each map, in worker processes when there are several."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
 
-    part = load_part(fmap.part_path())
-    out = []
-    for feat in fmap.features:
-        try:
-            out += describe_part_features(fmap.part_path(), [feat], params, part=part)
-        except InputError as exc:
-            skipped.append({"id": f"{Path(fmap.part).name}#{feat.id}", "label": str(feat.label), "reason": str(exc)})
-    return out
+    from ffc_cad.pipeline import default_workers, describe_labelled_map
+
+    n = min(workers or default_workers(), len(maps))
+    if n <= 1:
+        return {m: describe_labelled_map(m, params) for m in maps}
+    # spawn, not fork: OCCT and gmsh keep global state that must not be shared with a child
+    with ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn")) as pool:
+        return dict(zip(maps, pool.map(describe_labelled_map, maps, [params] * len(maps))))
 
 
 def _from_entries(entries: list[dict[str, Any]], meshes: list[Any] | None = None) -> EvalData:
@@ -146,7 +151,7 @@ def redescribe(base: EvalData, params: Params, memo_key: tuple[str, str] | None 
 
     if base.meshes is None:
         raise ValueError("re-description needs the feature meshes")
-    key = None if memo_key is None else (memo_key[0], json.dumps(params.to_dict(), sort_keys=True))
+    key = None if memo_key is None else (memo_key[0], json.dumps(params.descriptor_dict(), sort_keys=True))
     if key is not None and key in _MEMO:
         return _MEMO[key]
     sources = base.extra.get("sources") or [""] * len(base)
