@@ -8,6 +8,7 @@ to ``renders/<stem>.png``; then all renders are tiled into ``contact_sheet.png``
     PYTHONPATH=. .venv/bin/python benchmarks/realparts/render_all.py            # every map, then the sheet
     PYTHONPATH=. .venv/bin/python benchmarks/realparts/render_all.py STEM ...   # these maps, then the sheet
     PYTHONPATH=. .venv/bin/python benchmarks/realparts/render_all.py --sheet    # the sheet only
+    PYTHONPATH=. .venv/bin/python benchmarks/realparts/render_all.py --table    # counts per class (README table)
 
 Needs ``../shared`` (the STEP files in ``../shared/realparts`` and the software z-buffer renderer
 ``../shared/tools/render_features.py``). Faces are numbered as ffc_cad numbers them
@@ -212,8 +213,33 @@ def contact_sheet(pngs: list[Path], out_png: Path, columns: int = 2) -> Path:
     return out_png
 
 
+def count_table(maps: list[Path]) -> str:
+    """Markdown table: features per class per part, and the totals."""
+    from ffc_cad.featuremap import load_feature_map  # noqa: PLC0415
+
+    classes = ("boss", "rib", "other")
+    rows = ["| part | " + " | ".join(classes) + " | features | faces |", "|---" * (len(classes) + 3) + "|"]
+    total = dict.fromkeys(classes, 0)
+    n_faces = 0
+    for m in maps:
+        fmap = load_feature_map(m)
+        c = {k: sum(f.label == k for f in fmap.features) for k in classes}
+        faces = sum(len(f.faces) for f in fmap.features)
+        for k in classes:
+            total[k] += c[k]
+        n_faces += faces
+        rows.append(f"| {m.name.removesuffix('.features.json')} | " + " | ".join(str(c[k]) for k in classes)
+                    + f" | {sum(c.values())} | {faces} |")
+    rows.append(f"| **{len(maps)} parts** | " + " | ".join(f"**{total[k]}**" for k in classes)
+                + f" | **{sum(total.values())}** | **{n_faces}** |")
+    return "\n".join(rows)
+
+
 def main(argv: list[str]) -> int:
     maps = sorted(HERE.glob("*.features.json"))
+    if "--table" in argv:
+        print(count_table(maps))
+        return 0
     if "--sheet" not in argv:
         want = [a for a in argv if not a.startswith("-")]
         for m in maps:
