@@ -30,6 +30,7 @@ TOOLS = REPO.parent / "shared" / "tools"
 #: views (azimuth, elevation in degrees) per part where the default ones hide features
 VIEWS: dict[str, tuple[tuple[float, float], ...]] = {
     "AS__nist_ctc_04": ((-60.0, -45.0), (30.0, -60.0), (-60.0, 40.0)),
+    "OCCT__bug33398_valve": ((-60.0, 32.0), (120.0, -30.0), (-150.0, 20.0)),
     "AS__0051_flipping_joystick_assembly": ((-60.0, 32.0), (90.0, 10.0), (-60.0, -40.0), (120.0, -40.0)),
 }
 DEFAULT_VIEWS = ((-60.0, 32.0), (120.0, 32.0), (-60.0, -40.0))
