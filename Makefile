@@ -6,14 +6,14 @@ BIN     = $(VENV)/bin
 OUT    ?= out
 MODEL_SEED ?= 2026
 
-.PHONY: setup demo test freecad-deps freecad-install model samples bench clean
+.PHONY: setup demo test test-cq freecad-deps freecad-install model samples bench clean
 
 setup: $(VENV)/.installed
 
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/pip install --quiet -e '.[build123d,synth,meshes,plots,test]'
 	touch $@
 
 demo: setup
@@ -31,8 +31,12 @@ freecad-deps:
 	    fi; \
 	fi
 
-test: setup freecad-deps
+test: setup freecad-deps test-cq
 	$(BIN)/pytest -q
+
+# ffc-cad in a CadQuery 2.8 venv (.venv-cq: cadquery's OCP 7.9, no build123d); wheels cached in ~/.cache.
+test-cq:
+	PYTHON=$(PYTHON) bash tests/cadquery_env/run.sh
 
 freecad-install: setup
 	bash freecad_workbench/install.sh

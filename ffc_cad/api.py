@@ -235,12 +235,9 @@ def classify(
 def write_labels(cad, report: ClassificationReport, out_step: str | Path) -> None:
     """Write ``cad`` as STEP with each classified face named ``ffc:<label>:<id>`` and coloured by class."""
     from ffc_cad.cad.labels import write_labeled_step
+    from ffc_cad.native import face_labels
 
-    face_labels: dict[int, tuple[str, tuple[float, float, float]]] = {}
-    for res in report.features:
-        for name in res.faces:
-            face_labels[parse_face_name(name)] = (face_name_for(res.label, res.id), colour_for(res.label))
-    write_labeled_step(cad, face_labels, Path(out_step))
+    write_labeled_step(cad, face_labels(report), Path(out_step))
 
 
 def train(

@@ -11,7 +11,14 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from build123d import (
+from ffc_cad.extras import Extra, MissingExtra, require
+
+try:
+    require("build123d", Extra.SYNTH, "samples/make_samples.py")
+except MissingExtra as exc:
+    sys.exit(f"error: {exc}")
+
+from build123d import (  # noqa: E402
     Align,
     Axis,
     Box,

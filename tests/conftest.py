@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 from pathlib import Path
 
 import pytest
@@ -28,3 +29,9 @@ def realparts_dir() -> Path:
     if not REALPARTS.is_dir() or not any(REALPARTS.glob("*.st*p")):
         pytest.skip("../shared/realparts is absent")
     return REALPARTS
+
+def pytest_ignore_collect(collection_path: Path) -> bool | None:
+    """tests/cadquery_env/ runs in the CadQuery 2.8 venv of `make test-cq`; the build123d venv skips it."""
+    if collection_path == REPO / "tests" / "cadquery_env" and importlib.util.find_spec("cadquery") is None:
+        return True
+    return None

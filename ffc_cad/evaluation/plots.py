@@ -7,11 +7,13 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ffc_cad.extras import Extra, require
+
 __all__ = ["plot_confusions", "plot_sweep", "plot_visual_words"]
 
 
 def _plt() -> Any:
-    import matplotlib
+    matplotlib = require("matplotlib", Extra.PLOTS, "the evaluation figures")
 
     matplotlib.use("Agg", force=True)
     import matplotlib.pyplot as plt

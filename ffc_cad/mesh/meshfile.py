@@ -13,9 +13,9 @@ import math
 from pathlib import Path
 
 import numpy as np
-import pymeshlab
 
 from ffc_cad.errors import InputError
+from ffc_cad.extras import Extra, require
 from ffc_cad.mesh.surface import SurfaceMesh, edge_lengths, vertex_normals
 
 __all__ = ["MESH_SUFFIXES", "load_mesh_file", "needs_remeshing", "signed_volume"]
@@ -24,6 +24,8 @@ MESH_SUFFIXES = (".stl", ".obj", ".ply")
 #: remesh when the mean edge exceeds the target by this factor, or the edge cv exceeds MAX_CV
 MAX_MEAN_FACTOR = 1.15
 MAX_CV = 0.25
+
+pymeshlab = require("pymeshlab", Extra.MESHES, "reading STL/OBJ/PLY meshes")
 
 
 def signed_volume(vertices: np.ndarray, triangles: np.ndarray) -> float:

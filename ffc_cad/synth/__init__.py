@@ -5,6 +5,10 @@ at most one feature; labels come from construction and are mapped to the FaceN n
 as re-read by :func:`ffc_cad.cad.reader.load_part`.
 """
 
+from ffc_cad.extras import Extra, require
+
+require("build123d", Extra.SYNTH, "ffc synth")  # before the modules that import it
+
 from ffc_cad.synth.dataset import DatasetSummary, PartRecord, Preset, generate_dataset, make_part, plan_parts
 from ffc_cad.synth.types import Family, FeatureKind, Label
 

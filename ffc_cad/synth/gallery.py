@@ -12,6 +12,7 @@ from OCP.TopAbs import TopAbs_REVERSED
 from OCP.TopLoc import TopLoc_Location
 
 from ffc_cad.cad.reader import load_part
+from ffc_cad.extras import Extra, require
 from ffc_cad.featuremap import load_feature_map
 from ffc_cad.fileio import atomic_output
 from ffc_cad.synth.stepio import quiet_stdout
@@ -82,7 +83,7 @@ def write_gallery(parts: Sequence[tuple[Path, Path, str]], out_png: Path, column
     Returns:
         ``out_png``.
     """
-    import matplotlib
+    matplotlib = require("matplotlib", Extra.PLOTS, "the synth gallery")
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
