@@ -20,7 +20,7 @@ __all__ = ["Extra", "MissingExtra", "require"]
 class Extra(str, Enum):
     """The extras of ``pyproject.toml`` that :func:`require` may name."""
 
-    BUILD123D = "build123d"  # build123d 0.13 + OCP 8.0; the alternative flavour is CADQUERY
+    BUILD123D = "build123d"  # build123d 0.13 + OCP 8.0 (for OCP itself the hint names both flavours)
     CADQUERY = "cadquery"  # cadquery 2.8 + OCP 7.9
     SYNTH = "synth"
     MESHES = "meshes"
@@ -52,6 +52,6 @@ def require(module: str, extra: Extra, needed_for: str) -> ModuleType:
         if exc.name is None or exc.name.split(".")[0] != module.split(".")[0]:
             raise
         hint = f"pip install 'ffc-cad[{extra.value}]'"
-        if extra in (Extra.BUILD123D, Extra.CADQUERY):  # either CAD flavour brings an OCP build
+        if module.split(".")[0] == "OCP":  # either CAD flavour brings an OCP build
             hint = "pip install 'ffc-cad[build123d]', or 'ffc-cad[cadquery]' beside CadQuery 2.8"
         raise MissingExtra(f"{needed_for} needs {module.split('.')[0]}: {hint}") from None

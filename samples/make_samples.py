@@ -16,7 +16,8 @@ from ffc_cad.extras import Extra, MissingExtra, require
 try:
     require("build123d", Extra.SYNTH, "samples/make_samples.py")
 except MissingExtra as exc:
-    sys.exit(f"error: {exc}")
+    print(f"error: {exc}", file=sys.stderr)
+    sys.exit(2)
 
 from build123d import (  # noqa: E402
     Align,
