@@ -5,14 +5,15 @@
   <version>0.1.0</version>
   <date>2026-12-13</date>
   <maintainer email="ffc-cad@example.org">ffc-cad developers</maintainer>
-  <license>MIT</license>
+  <license file="LICENSE">MIT</license>
   <url type="repository" branch="main">https://example.org/ffc-cad</url>
   <url type="readme">https://example.org/ffc-cad/blob/main/freecad_workbench/README.md</url>
   <icon>Resources/icons/FFCWorkbench.svg</icon>
-  <freecadmin>0.20.0</freecadmin>
+  <freecadmin>0.20.2</freecadmin>
   <pythonmin>3.8</pythonmin>
   <!-- Inside FreeCAD only the standard library, Part and PySide are used. The ffc CLI (ffc-cad, its
-       own venv with NumPy, SciPy, scikit-learn, OCP, gmsh) runs as a separate process. -->
+       own venv with NumPy, SciPy, scikit-learn, OCP, gmsh) runs as a separate process, so no Python
+       dependency is declared: the Addon Manager must not pip-install into FreeCAD's Python. -->
   <depend type="internal">Part</depend>
   <tag>classification</tag>
   <tag>FEM</tag>
@@ -24,7 +25,7 @@
       <classname>FFCWorkbench</classname>
       <subdirectory>./</subdirectory>
       <icon>Resources/icons/FFCWorkbench.svg</icon>
-      <freecadmin>0.20.0</freecadmin>
+      <freecadmin>0.20.2</freecadmin>
       <pythonmin>3.8</pythonmin>
     </workbench>
   </content>
