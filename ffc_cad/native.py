@@ -42,10 +42,17 @@ def face_labels(report: ClassificationReport) -> dict[int, tuple[str, RGB]]:
     return dict(sorted(out.items()))
 
 
-def _cad_part(part: Any):
+def _faces_to_label(part: Any, report: ClassificationReport) -> tuple[Any, list[tuple[Any, str, RGB]]]:
+    """The loaded part and ``[(TopoDS_Face, name, rgb)]`` of its classified faces, in ``FaceN`` order."""
     from ffc_cad.api import _as_part  # the same object -> FaceN mapping that classify used
+    from ffc_cad.errors import InputError
 
-    return _as_part(part)
+    cad = _as_part(part)
+    labels = face_labels(report)
+    missing = [n for n in labels if not 1 <= n <= cad.n_faces]
+    if missing:
+        raise InputError(f"the report names Face{missing[0]}, but the part has only {cad.n_faces} faces", cad.path)
+    return cad, [(cad.face(n), name, rgb) for n, (name, rgb) in labels.items()]
 
 
 def cq_assembly(part: Any, report: ClassificationReport, name: str = "part") -> Any:
@@ -66,12 +73,10 @@ def cq_assembly(part: Any, report: ClassificationReport, name: str = "part") -> 
         InputError: ``part`` is not a usable part, or has fewer faces than the report names.
     """
     cq = require("cadquery", Extra.CADQUERY, "a CadQuery assembly")
-    cad = _cad_part(part)
-    labels = face_labels(report)
-    _check_faces(cad, labels)
+    cad, faces = _faces_to_label(part, report)
     assy = cq.Assembly(cq.Shape.cast(cad.shape), name=name)
-    for n, (face_name, rgb) in labels.items():
-        assy.addSubshape(cq.Face(cad.face(n)), name=face_name, color=cq.Color(*rgb))
+    for face, face_name, rgb in faces:
+        assy.addSubshape(cq.Face(face), name=face_name, color=cq.Color(*rgb))
     return assy
 
 
@@ -91,21 +96,9 @@ def build123d_faces(part: Any, report: ClassificationReport) -> list[Any]:
         InputError: ``part`` is not a usable part, or has fewer faces than the report names.
     """
     bd = require("build123d", Extra.BUILD123D, "build123d faces")
-    cad = _cad_part(part)
-    labels = face_labels(report)
-    _check_faces(cad, labels)
-    faces = []
-    for n, (face_name, rgb) in labels.items():
-        face = bd.Face(cad.face(n))
-        face.label = face_name
-        face.color = bd.Color(*rgb)
-        faces.append(face)
-    return faces
+    out = []
+    for face, face_name, rgb in _faces_to_label(part, report)[1]:
+        out.append(bd.Face(face))
+        out[-1].label, out[-1].color = face_name, bd.Color(*rgb)
+    return out
 
-
-def _check_faces(cad: Any, labels: dict[int, tuple[str, RGB]]) -> None:
-    from ffc_cad.errors import InputError
-
-    missing = [n for n in labels if not 1 <= n <= cad.n_faces]
-    if missing:
-        raise InputError(f"the report names Face{missing[0]}, but the part has only {cad.n_faces} faces", cad.path)

@@ -112,3 +112,10 @@ def test_ffc_synth_names_the_extra_it_needs(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip() == "error: ffc synth needs build123d: pip install 'ffc-cad[synth]'"
     assert "Traceback" not in proc.stderr and not out.exists()
+
+
+def test_assembly_of_a_step_path_labels_the_same_faces(classified, tmp_path):
+    _, report, ours = classified  # FaceN of our labelled STEP are those of the part it was written from
+    out = tmp_path / "from-path.step"
+    cq_assembly(str(ours), report).export(str(out))
+    assert {n: a.name for n, a in read_face_labels(out).items()} == {n: v[0] for n, v in face_labels(report).items()}
