@@ -38,5 +38,5 @@ if command -v ffc >/dev/null 2>&1; then
 elif [ -x "$repo_ffc" ]; then
     echo "ffc CLI: $repo_ffc (found by the workbench next to the repository)"
 else
-    echo "warning: no ffc CLI found yet: install ffc-cad (pip install -e .) or set FFC_EXECUTABLE" >&2
+    echo "warning: no ffc CLI found yet: install ffc-cad (pip install -e '.[build123d]') or set FFC_EXECUTABLE" >&2
 fi

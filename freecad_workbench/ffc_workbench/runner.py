@@ -102,7 +102,7 @@ def find_executable() -> str:
     tried.append(str(cand))
     raise FFCRunError(
         "The ffc command line tool was not found (tried: " + "; ".join(tried) + "). Install ffc-cad "
-        f"(pip install -e . in the repository), or set the environment variable {ENV_VAR}, or the "
+        f"(pip install -e '.[build123d]' in the repository), or set the environment variable {ENV_VAR}, or the "
         "FreeCAD parameter BaseApp/Preferences/Mod/FFC/FfcExecutable to its path.")
 
 
