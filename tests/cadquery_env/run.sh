@@ -34,8 +34,12 @@ EOF
     if ! pip_offline --dry-run -r "$VENV/requirements.txt" >/dev/null 2>&1; then  # wheelhouse incomplete
         echo "test-cq: filling the wheelhouse $WHEELHOUSE"
         if ! "$VENV/bin/pip" download --quiet -d "$WHEELHOUSE" -r "$VENV/requirements.txt"; then
-            if ! "$VENV/bin/pip" download --quiet --no-deps --no-cache-dir --timeout 20 --retries 1 \
-                    -d "$(mktemp -d)" "$CADQUERY" >/dev/null 2>&1; then
+            local probe reachable=1
+            probe=$(mktemp -d)
+            "$VENV/bin/pip" download --quiet --no-deps --no-cache-dir --timeout 20 --retries 1 \
+                -d "$probe" "$CADQUERY" >/dev/null 2>&1 || reachable=0
+            rm -rf "$probe"
+            if [ "$reachable" = 0 ]; then
                 echo "test-cq SKIPPED: the package registry is unreachable and $WHEELHOUSE lacks wheels for $CADQUERY"
                 rm -rf "$VENV"
                 exit 0
