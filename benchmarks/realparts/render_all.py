@@ -75,8 +75,8 @@ def tessellate(shape, faces):
     from OCP.TopAbs import TopAbs_EDGE, TopAbs_REVERSED  # noqa: PLC0415
     from OCP.TopExp import TopExp  # noqa: PLC0415
     from OCP.TopLoc import TopLoc_Location  # noqa: PLC0415
-    from OCP.TopoDS import TopoDS  # noqa: PLC0415
-    from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as ShapeMap  # noqa: PLC0415
+    from ffc_cad.cad.occt import IndexedMapOfShape as ShapeMap  # noqa: PLC0415
+    from ffc_cad.cad.occt import as_edge  # noqa: PLC0415
 
     bb = Bnd_Box()
     BRepBndLib.Add_s(shape, bb, False)
@@ -104,7 +104,7 @@ def tessellate(shape, faces):
     TopExp.MapShapes_s(shape, TopAbs_EDGE, em)
     E = []
     for i in range(1, em.Extent() + 1):
-        e = TopoDS.Edge(em.FindKey(i))
+        e = as_edge(em.FindKey(i))
         if BRep_Tool.Degenerated_s(e):
             continue
         c = BRepAdaptor_Curve(e)
