@@ -25,7 +25,7 @@ from ffc_cad.featuremap import Feature, FeatureMap, load_feature_map, parse_face
 from ffc_cad.params import Params
 from ffc_cad.report import ClassificationReport, FeatureResult
 
-__all__ = ["classify", "train", "load_model", "default_model_path", "model_params", "model_summary"]
+__all__ = ["classify", "train", "load_model", "default_model_path", "model_params", "model_summary", "mesh_part"]
 
 PartLike = Any  # str | Path | CadPart | TopoDS_Shape | build123d Shape | cadquery Shape/Workplane
 FeaturesLike = Any  # FeatureMap | str | Path | Mapping[str, faces] | Sequence[faces] | None
@@ -289,3 +289,40 @@ def train(
     if out is not None:
         clf.save(out)
     return clf
+
+
+def mesh_part(
+    part: PartLike,
+    labels: Any,
+    *,
+    rules: str | Path | Any | None = None,
+    out: str | Path,
+    size_mm: float | None = None,
+    volume: bool = False,
+    check: bool = False,
+):
+    """The FE mesh of ``part`` that follows the meshing rules of its labelled features.
+
+    Args:
+        part: a STEP/BREP path, a ``CadPart`` or a build123d / cadquery / OCP shape.
+        labels: a classification report (object or ``ffc-report/1`` path) or a labelled feature map.
+        rules: a rules TOML path, a ``MeshRules``, or None for the bundled paper rules.
+        out: the mesh file: ``.inp``, ``.msh`` or ``.vtu``.
+        size_mm: global element size (None: the rules' ``[default] size_mm``).
+        volume: tetrahedra instead of a surface mesh.
+        check: measure every rule on the written file (``result.check``).
+
+    Returns:
+        a :class:`ffc_cad.cad.femesh.MeshResult`.
+
+    Raises:
+        InputError, OutputError: bad part, labels, rules or output path; a part gmsh cannot mesh.
+    """
+    from ffc_cad.cad.femesh import mesh_features
+    from ffc_cad.cad.femesh.features import labels_from_object
+    from ffc_cad.cad.femesh.rules import MeshRules, load_rules
+
+    mesh_rules = rules if isinstance(rules, MeshRules) else load_rules(rules)
+    cad = _as_part(part)
+    feats = labels_from_object(labels, cad.n_faces)
+    return mesh_features(cad, feats, mesh_rules.with_size(size_mm), Path(out), volume=volume, check=check)

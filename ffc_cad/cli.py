@@ -69,6 +69,7 @@ def cmd_classify(args: argparse.Namespace) -> int:
         features = "auto"
     else:
         features = Path(args.features)
+    mesh_path = _out_path(args.mesh)
     report = api.classify(part, features, model=args.model, out_step=step_path)
     if args.report == "-":
         sys.stdout.write(report.to_json())
@@ -82,6 +83,11 @@ def cmd_classify(args: argparse.Namespace) -> int:
             for p, what in ((report_path, "report"), (step_path, "labeled STEP")):
                 if p is not None:
                     print(f"{what}: {p}")
+    if mesh_path is not None:
+        from ffc_cad.mesh_command import print_mesh_result
+
+        result = api.mesh_part(part, report, out=mesh_path)
+        return print_mesh_result(result, None, quiet=args.quiet or args.report == "-")
     return ExitCode.OK
 
 
@@ -242,6 +248,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--report", metavar="OUT.json", help="write the JSON report here ('-' for stdout)")
     p.add_argument("--out", metavar="LABELED.step", help="write the labeled STEP here")
     p.add_argument("--model", metavar="MODEL", help="model file (default: the bundled model)")
+    p.add_argument("--mesh", metavar="MESH.inp", help="also write the FE mesh with the default rules (see 'ffc mesh')")
     p.add_argument("-q", "--quiet", action="store_true", help="print no table")
     p.set_defaults(func=cmd_classify)
 
@@ -303,6 +310,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("part")
     p.add_argument("--json", action="store_true", help="JSON output")
     p.set_defaults(func=cmd_faces)
+
+    from ffc_cad.mesh_command import add_mesh_parser
+
+    add_mesh_parser(sub)
 
     p = sub.add_parser("model", help="show what a model file holds (default: the bundled model)")
     p.add_argument("model", nargs="?", default=None)

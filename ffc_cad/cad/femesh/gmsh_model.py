@@ -15,8 +15,12 @@ back as plain arrays (:class:`MeshData`), so the writers and the check need no g
 
 from __future__ import annotations
 
+import json
 import math
+import os
+import signal
 import tempfile
+import time
 from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,10 +38,10 @@ from ffc_cad.cad.femesh.features import PART_GROUP, LabelledFeature, group_name
 from ffc_cad.cad.femesh.rules import MeshRules
 from ffc_cad.cad.femesh.targets import RuleTargets, edge_table
 from ffc_cad.cad.reader import CadPart
-from ffc_cad.cad.tessellate import _GMSH_LOCK, _ensure_gmsh, _match_surfaces
+from ffc_cad.cad.tessellate import _GMSH_LOCK, _ensure_gmsh, _match_surfaces, mesh_timeout_s
 from ffc_cad.errors import InputError
 
-__all__ = ["MeshData", "ElementBlock", "mesh_with_gmsh", "GMSH_TYPES"]
+__all__ = ["MeshData", "ElementBlock", "mesh_with_gmsh", "mesh_in_process", "GMSH_TYPES"]
 
 #: gmsh element type -> (meshio cell type, corner nodes, permutation from gmsh to VTK/Abaqus order)
 GMSH_TYPES: dict[int, tuple[str, int, tuple[int, ...] | None]] = {
@@ -191,9 +195,74 @@ def _collect(tag_face: dict[int, int], volume: bool) -> tuple[np.ndarray, list[E
     return xyz.reshape(-1, 3), blocks
 
 
+def _save(mesh: MeshData, path: Path) -> None:
+    arrays: dict[str, np.ndarray] = {
+        "points": mesh.points,
+        "meta": np.frombuffer(json.dumps({
+            "blocks": [[b.cell_type, b.dim, b.entity] for b in mesh.blocks],
+            "groups": mesh.groups, "volume": mesh.volume, "seconds": mesh.seconds}).encode(), dtype=np.uint8),
+        "msh": np.frombuffer(mesh.msh or b"", dtype=np.uint8),
+    }
+    for i, b in enumerate(mesh.blocks):
+        arrays[f"ids{i}"], arrays[f"nodes{i}"] = b.ids, b.nodes
+    np.savez(path, **arrays)
+
+
+def _load(path: Path, msh: bool) -> MeshData:
+    with np.load(path) as z:
+        meta = json.loads(z["meta"].tobytes().decode())
+        blocks = [ElementBlock(t, d, e, z[f"ids{i}"], z[f"nodes{i}"]) for i, (t, d, e) in enumerate(meta["blocks"])]
+        groups = {k: (int(v[0]), [int(x) for x in v[1]]) for k, v in meta["groups"].items()}
+        return MeshData(z["points"], blocks, groups, bool(meta["volume"]), meta["seconds"],
+                        z["msh"].tobytes() if msh else None)
+
+
 def mesh_with_gmsh(part: CadPart, features: list[LabelledFeature], rules: MeshRules, targets: RuleTargets,
                    volume: bool, msh: bool, apply_rules: bool = True) -> MeshData:
-    """Mesh the whole part with the rules.
+    """:func:`mesh_in_process` in a forked child watched by a timeout (``FFC_MESH_TIMEOUT``, default 60 s
+    per 100 faces): gmsh can loop for ever on some B-spline faces (with or without rules), and that must
+    be a one-line error, not a hung command.
+
+    Raises:
+        InputError: as :func:`mesh_in_process`, or the timeout.
+    """
+    timeout = mesh_timeout_s() * max(1.0, part.n_faces / 100.0)
+    with tempfile.TemporaryDirectory(prefix="ffc-femesh-") as tmp:
+        out, err = Path(tmp) / "mesh.npz", Path(tmp) / "error.txt"
+        with _GMSH_LOCK:
+            pid = os.fork()
+            if pid == 0:  # the child: mesh, write the arrays, leave without running any exit handler
+                code = 0
+                try:
+                    _save(mesh_in_process(part, features, rules, targets, volume, msh, apply_rules), out)
+                except InputError as exc:
+                    err.write_text(str(exc)[len(exc.path) + 2:] if exc.path else str(exc))
+                    code = 3
+                except BaseException as exc:  # noqa: BLE001 - reported by the parent
+                    err.write_text(f"gmsh failed: {exc.__class__.__name__}: {exc}")
+                    code = 4
+                os._exit(code)
+            deadline = time.monotonic() + timeout
+            while True:
+                done, status = os.waitpid(pid, os.WNOHANG)
+                if done:
+                    break
+                if time.monotonic() > deadline:
+                    os.kill(pid, signal.SIGKILL)
+                    os.waitpid(pid, 0)
+                    raise InputError(f"gmsh did not finish meshing the part within {timeout:.0f} s (set "
+                                     "FFC_MESH_TIMEOUT to allow more)", part.path)
+                time.sleep(0.01)
+        if err.exists():
+            raise InputError(err.read_text(), part.path)
+        if not out.exists() or os.WEXITSTATUS(status) != 0:
+            raise InputError("gmsh crashed while meshing the part", part.path)
+        return _load(out, msh)
+
+
+def mesh_in_process(part: CadPart, features: list[LabelledFeature], rules: MeshRules, targets: RuleTargets,
+                    volume: bool, msh: bool, apply_rules: bool = True) -> MeshData:
+    """Mesh the whole part with the rules, in this process.
 
     Args:
         part: the part.
@@ -210,10 +279,8 @@ def mesh_with_gmsh(part: CadPart, features: list[LabelledFeature], rules: MeshRu
     Raises:
         InputError: gmsh cannot import or mesh the part, or the numbering cannot be verified.
     """
-    import time
-
     seconds: dict[str, float] = {}
-    with _GMSH_LOCK, tempfile.TemporaryDirectory(prefix="ffc-femesh-") as tmp:
+    with tempfile.TemporaryDirectory(prefix="ffc-femesh-") as tmp:
         brep = Path(tmp) / "part.brep"
         BRepTools.Write_s(part.shape, str(brep))
         _ensure_gmsh()

@@ -68,7 +68,7 @@ def _inp(mesh: MeshData) -> str:
     out.write("** written by ffc mesh (ffc-cad)\n*NODE, NSET=NALL\n")
     n = len(mesh.points)
     table = np.column_stack([np.arange(1, n + 1), mesh.points])
-    np.savetxt(out, table, fmt=["%d", "%.17g", "%.17g", "%.17g"], delimiter=", ")
+    np.savetxt(out, table, fmt=["%d", "%.12g", "%.12g", "%.12g"], delimiter=", ")  # ccx: <= 20 chars per field
     by_type: dict[str, list] = {}
     for b in _part_blocks(mesh):
         by_type.setdefault(b.cell_type, []).append(b)
