@@ -21,13 +21,13 @@ demo: setup
 	$(BIN)/ffc classify samples/bracket.step --features samples/bracket.features.json \
 	    --report $(OUT)/bracket.report.json --out $(OUT)/bracket.labeled.step
 
-# Debian's FreeCAD and Xvfb for the workbench tests (installed when missing and run as root).
+# Debian's FreeCAD and Xvfb for the workbench tests, CalculiX for the FE mesh test (installed when missing and run as root).
 freecad-deps:
-	@if ! command -v freecadcmd >/dev/null 2>&1 || ! command -v xvfb-run >/dev/null 2>&1; then \
+	@if ! command -v freecadcmd >/dev/null 2>&1 || ! command -v xvfb-run >/dev/null 2>&1 || ! command -v ccx >/dev/null 2>&1; then \
 	    if [ "$$(id -u)" = 0 ]; then \
-	        apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq freecad xvfb >/dev/null; \
+	        apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq freecad xvfb calculix-ccx >/dev/null; \
 	    else \
-	        echo "note: FreeCAD tests will be skipped: run 'sudo apt-get install -y freecad xvfb' to include them"; \
+	        echo "note: FreeCAD tests will be skipped: run 'sudo apt-get install -y freecad xvfb calculix-ccx' to include them"; \
 	    fi; \
 	fi
 
@@ -48,6 +48,7 @@ samples: setup
 
 bench: setup
 	$(BIN)/python benchmarks/pipeline.py
+	$(BIN)/python benchmarks/femesh.py
 
 clean:
 	rm -rf $(OUT) build .pytest_cache
