@@ -278,6 +278,37 @@ class ExportLabeledStep:
         messages.info("Export labelled STEP", text)
 
 
+class FEMeshWithRules:
+    def GetResources(self):
+        return {"Pixmap": icon("FFC_FEMesh"), "MenuText": "FE mesh with rules...",
+                "ToolTip": "Write the FE mesh of the selected labelled object with the feature rules "
+                           "(ffc mesh: 15-degree rings on bosses, <= 3 mm on rib ridges) and show it as a "
+                           "FEM mesh object"}
+
+    def IsActive(self):
+        return any(L.has_labels(o) for o in _selected_objects())
+
+    def Activated(self):
+        from ffc_workbench import femesh
+
+        objs = [o for o in _selected_objects() if L.has_labels(o)]
+        if not objs:
+            return
+        obj = objs[0]
+        out = messages.ask_save("Write the FE mesh", obj.Label + ".inp", "CalculiX / Abaqus (*.inp)")
+        if not out:
+            return
+        if not out.lower().endswith(".inp"):
+            out += ".inp"
+        try:
+            mesh, _ = femesh.mesh_object(obj, out)
+        except Exception as exc:  # noqa: BLE001
+            _fail("FE mesh with rules", exc)
+            return
+        actions.log(f"FFC: {mesh.Label}: {mesh.FemMesh.NodeCount} nodes, {mesh.FemMesh.FaceCount} faces, "
+                    f"{mesh.FemMesh.VolumeCount} volumes")
+
+
 class ShowLegend:
     def GetResources(self):
         return {"Pixmap": icon("FFC_ShowLegend"), "MenuText": "Show legend",
@@ -305,13 +336,14 @@ COMMANDS = {
     "FFC_ChooseModel": ChooseModel(),
     "FFC_ExportLabeledStep": ExportLabeledStep(),
     "FFC_ShowLegend": ShowLegend(),
+    "FFC_FEMesh": FEMeshWithRules(),
 }
 
 TOOLBAR = ["FFC_ClassifySelection", "FFC_LabelBoss", "FFC_LabelRib", "FFC_LabelOther", "FFC_ClearLabels",
            "FFC_ShowLegend"]
 MENU = ["FFC_ClassifySelection", "Separator", "FFC_LabelBoss", "FFC_LabelRib", "FFC_LabelOther",
         "FFC_ClearLabels", "FFC_CheckLabels", "Separator", "FFC_ExportTrainingSet", "FFC_Train",
-        "FFC_ChooseModel", "Separator", "FFC_ExportLabeledStep", "FFC_ShowLegend"]
+        "FFC_ChooseModel", "Separator", "FFC_ExportLabeledStep", "FFC_FEMesh", "FFC_ShowLegend"]
 
 _registered = False
 
