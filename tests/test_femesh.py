@@ -232,3 +232,16 @@ def test_api_mesh_part_with_a_report(plate, tmp_path: Path) -> None:
     assert sorted(res.groups) == sorted([group_name(labels[f], f) for f in labels] + ["PART"])
     assert res.check is not None and res.out.is_file() and res.n_nodes > 1000
     assert math.isfinite(res.seconds["total"])
+
+
+def test_classify_then_mesh_in_one_run(plate, tmp_path: Path) -> None:
+    """``ffc classify --mesh``: the mesh's groups carry the predicted labels of the report."""
+    step, fmap = plate
+    report, out = tmp_path / "r.json", tmp_path / "m.inp"
+    res = ffc("classify", str(step), "--features", str(fmap), "--report", str(report), "--mesh", str(out))
+    assert res.returncode == 0, res.stderr
+    feats = json.loads(report.read_text())["features"]
+    text = out.read_text()
+    for f in feats:
+        assert f"*NSET, NSET={group_name(f['label'], f['id'])}\n" in text
+    assert "TYPE=S3" in text and f"mesh: {out}" in res.stdout

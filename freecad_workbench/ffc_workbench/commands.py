@@ -28,6 +28,11 @@ def _selected_objects():
     return [s.Object for s in FreeCADGui.Selection.getSelectionEx() if hasattr(s.Object, "Shape")]
 
 
+def _labelled_selection():
+    """The first selected object that carries FFC labels, or None."""
+    return next((o for o in _selected_objects() if L.has_labels(o)), None)
+
+
 def _has_face_selection() -> bool:
     try:
         return FreeCAD.ActiveDocument is not None and bool(_selection())
@@ -256,13 +261,12 @@ class ExportLabeledStep:
                            "names and colours (ffc classify --out)"}
 
     def IsActive(self):
-        return any(L.has_labels(o) for o in _selected_objects())
+        return _labelled_selection() is not None
 
     def Activated(self):
-        objs = [o for o in _selected_objects() if L.has_labels(o)]
-        if not objs:
+        obj = _labelled_selection()
+        if obj is None:
             return
-        obj = objs[0]
         out = messages.ask_save("Export labelled STEP", obj.Label + ".labeled.step", "STEP (*.step *.stp)")
         if not out:
             return
@@ -286,15 +290,14 @@ class FEMeshWithRules:
                            "FEM mesh object"}
 
     def IsActive(self):
-        return any(L.has_labels(o) for o in _selected_objects())
+        return _labelled_selection() is not None
 
     def Activated(self):
         from ffc_workbench import femesh
 
-        objs = [o for o in _selected_objects() if L.has_labels(o)]
-        if not objs:
+        obj = _labelled_selection()
+        if obj is None:
             return
-        obj = objs[0]
         out = messages.ask_save("Write the FE mesh", obj.Label + ".inp", "CalculiX / Abaqus (*.inp)")
         if not out:
             return
