@@ -32,6 +32,7 @@ from ffc_cad.fileio import atomic_write_text
 
 __all__ = ["Status", "RuleMeasure", "CheckResult", "check_mesh", "read_corner_nodes"]
 
+_MICRO = 0.01  #: an edge shorter than this fraction of its spacing limit may be a single node
 _CORNERS = {"triangle": 3, "quad": 4, "triangle6": 3, "quad8": 4, "quad9": 4, "tetra": 4, "tetra10": 4}
 
 
@@ -210,6 +211,11 @@ def _measure_edge(t: EdgeTarget, emap, pts: np.ndarray, tree: cKDTree) -> RuleMe
     if t.closed and len(nodes):
         nodes = np.vstack([nodes, nodes[:1]])
     if len(nodes) < 2:
+        if len(nodes) == 1 and t.length <= _MICRO * t.max_spacing_mm:
+            # a sliver edge (a few micrometres, from a boolean) that gmsh merges into one node: no
+            # spacing along it can exceed its length
+            return RuleMeasure(t.feature, rule, t.edge, t.max_spacing_mm, t.length, t.length, 1, Status.OK,
+                               f"{t.length:.4f} mm edge meshed as one node")
         return RuleMeasure(t.feature, rule, t.edge, t.max_spacing_mm, math.nan, math.nan, len(nodes),
                            Status.VIOLATED, "fewer than 2 nodes found on the edge")
     gaps = np.linalg.norm(np.diff(nodes, axis=0), axis=1)
