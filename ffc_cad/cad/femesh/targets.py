@@ -28,7 +28,7 @@ from OCP.TopoDS import TopoDS, TopoDS_Edge
 from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as _ShapeMap
 
 from ffc_cad.cad.adjacency import CONVEX, SMOOTH, _edge_convexity, _face_curvature
-from ffc_cad.cad.femesh.features import LabelledFeature
+from ffc_cad.cad.femesh.features import LabelledFeature, group_name
 from ffc_cad.cad.femesh.rules import MeshRules
 from ffc_cad.cad.reader import CadPart
 
@@ -188,11 +188,8 @@ def find_targets(part: CadPart, features: list[LabelledFeature], rules: MeshRule
     Returns:
         the targets, in feature order then edge order (deterministic).
     """
-    from ffc_cad.cad.femesh.features import group_name
-
     emap, faces_of = edge_table(part)
     out = RuleTargets()
-    local = min(rules.size_mm, 1e30)
     for feat in features:
         cls = rules.for_class(feat.label)
         name = group_name(feat.label, feat.id)
@@ -216,7 +213,7 @@ def find_targets(part: CadPart, features: list[LabelledFeature], rules: MeshRule
                 if len(fs) == 2 and fs <= mine and conv[k] == SMOOTH:
                     smooth_faces |= fs
             crest_faces = {n for n in sorted(smooth_faces) if _is_round_crest(part, n)}
-            target = min(limit, cls.size_mm or local, local)
+            target = min(limit, cls.size_mm or rules.size_mm, rules.size_mm)  # never coarser than around it
             for n in crest_faces:
                 out.face_sizes[n] = min(out.face_sizes.get(n, math.inf), target)
             for k in edges:
