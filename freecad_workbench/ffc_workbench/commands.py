@@ -28,6 +28,11 @@ def _selected_objects():
     return [s.Object for s in FreeCADGui.Selection.getSelectionEx() if hasattr(s.Object, "Shape")]
 
 
+def _labelled_selection():
+    """The first selected object that carries FFC labels, or None."""
+    return next((o for o in _selected_objects() if L.has_labels(o)), None)
+
+
 def _has_face_selection() -> bool:
     try:
         return FreeCAD.ActiveDocument is not None and bool(_selection())
@@ -256,13 +261,12 @@ class ExportLabeledStep:
                            "names and colours (ffc classify --out)"}
 
     def IsActive(self):
-        return any(L.has_labels(o) for o in _selected_objects())
+        return _labelled_selection() is not None
 
     def Activated(self):
-        objs = [o for o in _selected_objects() if L.has_labels(o)]
-        if not objs:
+        obj = _labelled_selection()
+        if obj is None:
             return
-        obj = objs[0]
         out = messages.ask_save("Export labelled STEP", obj.Label + ".labeled.step", "STEP (*.step *.stp)")
         if not out:
             return
@@ -276,6 +280,36 @@ class ExportLabeledStep:
             text += ("\nThe classifier disagrees with the stored labels for:\n  " + "\n  ".join(disagree)
                      + "\nThe file carries the classifier's labels.")
         messages.info("Export labelled STEP", text)
+
+
+class FEMeshWithRules:
+    def GetResources(self):
+        return {"Pixmap": icon("FFC_FEMesh"), "MenuText": "FE mesh with rules...",
+                "ToolTip": "Write the FE mesh of the selected labelled object with the feature rules "
+                           "(ffc mesh: 15-degree rings on bosses, <= 3 mm on rib ridges) and show it as a "
+                           "FEM mesh object"}
+
+    def IsActive(self):
+        return _labelled_selection() is not None
+
+    def Activated(self):
+        from ffc_workbench import femesh
+
+        obj = _labelled_selection()
+        if obj is None:
+            return
+        out = messages.ask_save("Write the FE mesh", obj.Label + ".inp", "CalculiX / Abaqus (*.inp)")
+        if not out:
+            return
+        if not out.lower().endswith(".inp"):
+            out += ".inp"
+        try:
+            mesh, _ = femesh.mesh_object(obj, out)
+        except Exception as exc:  # noqa: BLE001
+            _fail("FE mesh with rules", exc)
+            return
+        actions.log(f"FFC: {mesh.Label}: {mesh.FemMesh.NodeCount} nodes, {mesh.FemMesh.FaceCount} faces, "
+                    f"{mesh.FemMesh.VolumeCount} volumes")
 
 
 class ShowLegend:
@@ -305,13 +339,14 @@ COMMANDS = {
     "FFC_ChooseModel": ChooseModel(),
     "FFC_ExportLabeledStep": ExportLabeledStep(),
     "FFC_ShowLegend": ShowLegend(),
+    "FFC_FEMesh": FEMeshWithRules(),
 }
 
 TOOLBAR = ["FFC_ClassifySelection", "FFC_LabelBoss", "FFC_LabelRib", "FFC_LabelOther", "FFC_ClearLabels",
            "FFC_ShowLegend"]
 MENU = ["FFC_ClassifySelection", "Separator", "FFC_LabelBoss", "FFC_LabelRib", "FFC_LabelOther",
         "FFC_ClearLabels", "FFC_CheckLabels", "Separator", "FFC_ExportTrainingSet", "FFC_Train",
-        "FFC_ChooseModel", "Separator", "FFC_ExportLabeledStep", "FFC_ShowLegend"]
+        "FFC_ChooseModel", "Separator", "FFC_ExportLabeledStep", "FFC_FEMesh", "FFC_ShowLegend"]
 
 _registered = False
 
