@@ -19,7 +19,7 @@ import numpy as np
 from ffc_cad.cad.femesh.features import PART_GROUP
 from ffc_cad.cad.femesh.gmsh_model import MeshData
 from ffc_cad.errors import InputError
-from ffc_cad.fileio import atomic_write_bytes, atomic_write_with
+from ffc_cad.fileio import atomic_output, atomic_write_bytes
 
 __all__ = ["write_mesh", "MESH_OUT_SUFFIXES", "feature_elements"]
 
@@ -125,7 +125,8 @@ def write_mesh(mesh: MeshData, out: Path) -> None:
         atomic_write_bytes(out, mesh.msh)
     elif suffix == ".vtu":
         m = _meshio(mesh)
-        atomic_write_with(out, lambda tmp: m.write(str(tmp), file_format="vtu"))
+        with atomic_output(out) as tmp:
+            m.write(str(tmp), file_format="vtu")
     else:
         raise InputError(f"unsupported mesh type {suffix or '(none)'} (expected {', '.join(MESH_OUT_SUFFIXES)})",
                          out)
