@@ -11,7 +11,7 @@ to ``renders/<stem>.png``; then all renders are tiled into ``contact_sheet.png``
     PYTHONPATH=. .venv/bin/python benchmarks/realparts/render_all.py --table    # counts per class (README table)
 
 Needs ``../shared`` (the STEP files in ``../shared/realparts`` and the software z-buffer renderer
-``../shared/tools/render_features.py``). Faces are numbered as ffc_cad numbers them
+``../shared/tools/render_features.py``); the extra parts in ``extra/`` are in the repository. Faces are numbered as ffc_cad numbers them
 (:func:`ffc_cad.cad.reader.map_faces`), not as the shared tool does, so multi-solid files come out right.
 """
 
