@@ -11,7 +11,7 @@ to ``renders/<stem>.png``; then all renders are tiled into ``contact_sheet.png``
     PYTHONPATH=. .venv/bin/python benchmarks/realparts/render_all.py --table    # counts per class (README table)
 
 Needs ``../shared`` (the STEP files in ``../shared/realparts`` and the software z-buffer renderer
-``../shared/tools/render_features.py``). Faces are numbered as ffc_cad numbers them
+``../shared/tools/render_features.py``); the extra parts in ``extra/`` are in the repository. Faces are numbered as ffc_cad numbers them
 (:func:`ffc_cad.cad.reader.map_faces`), not as the shared tool does, so multi-solid files come out right.
 """
 
@@ -32,6 +32,9 @@ VIEWS: dict[str, tuple[tuple[float, float], ...]] = {
     "AS__nist_ctc_04": ((-60.0, -45.0), (30.0, -60.0), (-60.0, 40.0)),
     "OCCT__bug33398_valve": ((-60.0, 32.0), (120.0, -30.0), (-150.0, 20.0)),
     "AS__0051_flipping_joystick_assembly": ((-60.0, 32.0), (90.0, 10.0), (-60.0, -40.0), (120.0, -40.0)),
+    "OCCT__occ_Top": ((120.0, 32.0), (120.0, -40.0), (-150.0, 60.0)),
+    "OCCT__occ_CrankArm": ((-60.0, 32.0), (120.0, 32.0), (-60.0, -40.0)),
+    "OCCT__occ_Bottom": ((-60.0, 32.0), (-90.0, 10.0), (-150.0, 20.0), (-60.0, -40.0)),
 }
 DEFAULT_VIEWS = ((-60.0, 32.0), (120.0, 32.0), (-60.0, -40.0))
 
