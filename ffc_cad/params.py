@@ -43,6 +43,12 @@ class Params:
 
     Attributes:
         target_edge_mm: target edge length of the dense tessellation (paper: mean edge < 1 mm).
+        max_vertices: cap on a feature mesh's vertex count: a feature whose surface would need more at
+            ``target_edge_mm`` is meshed with the longer edge that gives about this many
+            (:func:`ffc_cad.mesh.sizing.edge_length_for`), so cost stops growing with feature size.
+            Vertex normals are exact surface normals, so the coarser mesh samples the same PFH pair
+            distribution; BoF and TH are normalised histograms.
+        max_keypoints: cap on N_f (the ``vertices_per_keypoint`` rule, then this bound).
         vertices_per_keypoint: N_v / N_f; the paper's N_f = N_v / 100.
         min_keypoints: a feature gets at least this many key points, however small.
         min_vertices: a feature mesh with fewer vertices is rejected as too small for key points.
@@ -69,6 +75,10 @@ class Params:
     """
 
     target_edge_mm: float = 0.5
+    # 40k vertices is about 8,600 mm2 at 0.5 mm, above the generated training features, so their
+    # descriptors are unchanged; it bounds tessellation + description at about 1.5 s (README, Benchmark)
+    max_vertices: int = 40_000
+    max_keypoints: int = 400
     vertices_per_keypoint: int = 100
     min_keypoints: int = 10
     min_vertices: int = 100

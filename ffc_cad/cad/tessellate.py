@@ -11,21 +11,20 @@ cv 0.13, max edge 1.8-2x the target.
 gmsh is one global state per process: every call runs under a lock, initialises gmsh once and clears
 its model. gmsh surface tags are mapped back to ``FaceN`` by area and centre of area, never by order.
 
-gmsh can loop for ever on some B-spline faces (seen on a generated bump: no error, no end). So the
-meshing runs in a forked child process watched by a timeout (``FFC_MESH_TIMEOUT`` seconds, default
-60): a face that does not mesh in time is an ``InputError`` naming it, never a hung command.
+gmsh can loop for ever on some B-spline faces (seen on a generated bump: no error, no end), and this
+module meshes in the calling process. The pipeline therefore runs it in spawned worker processes
+under a time budget, with a chain of fallbacks (:class:`MeshStrategy`; see
+:mod:`ffc_cad.featurejobs` and :mod:`ffc_cad.workers`).
 """
 
 from __future__ import annotations
 
 import math
-import os
-import signal
 import tempfile
 import threading
-import time
 from collections.abc import Iterable
 from dataclasses import dataclass
+from enum import Enum
 from pathlib import Path
 
 import OCP  # noqa: F401  # OCP before gmsh: gmsh carries its own OCCT with hidden symbols
@@ -37,7 +36,9 @@ from OCP.BRepTools import BRepTools
 from OCP.GeomAPI import GeomAPI_ProjectPointOnSurf
 from OCP.gp import gp_Pnt, gp_Vec
 from OCP.GProp import GProp_GProps
-from OCP.TopoDS import TopoDS_Compound, TopoDS_Face
+from OCP.TopAbs import TopAbs_FACE
+from OCP.TopExp import TopExp_Explorer
+from OCP.TopoDS import TopoDS, TopoDS_Compound, TopoDS_Face, TopoDS_Shape
 from scipy.optimize import linear_sum_assignment
 
 from ffc_cad.cad._quiet import quiet_stdout
@@ -45,10 +46,9 @@ from ffc_cad.cad.reader import CadPart
 from ffc_cad.errors import InputError
 from ffc_cad.mesh.surface import SurfaceMesh, vertex_normals
 
-__all__ = ["tessellate_faces", "GMSH_OPTIONS"]
+__all__ = ["tessellate_faces", "mesh_brep", "write_faces_brep", "MeshStrategy", "MESH_CHAIN", "GMSH_OPTIONS"]
 
 _GMSH_LOCK = threading.Lock()
-_DEFAULT_TIMEOUT_S = 60.0
 _SAMPLES_PER_FACE = 9  # triangles per face whose normal is checked against the exact surface normal
 
 #: gmsh options of every call (sizes are set from ``target_edge_mm``). Smoothing off: measured to cost
@@ -58,12 +58,27 @@ _SAMPLES_PER_FACE = 9  # triangles per face whose normal is checked against the 
 GMSH_OPTIONS: dict[str, float] = {
     "General.Terminal": 0,
     "General.Verbosity": 1,
-    "Mesh.Algorithm": 6,
     "Mesh.MeshSizeFromCurvature": 0,
     "Mesh.MeshSizeExtendFromBoundary": 1,
     "Mesh.Smoothing": 0,
     "Mesh.MaxNumThreads2D": 1,
 }
+
+
+class MeshStrategy(str, Enum):
+    """One way of meshing a feature's faces; :data:`MESH_CHAIN` tries them in order."""
+
+    FRONTAL_DELAUNAY = "gmsh-frontal-delaunay"  #: gmsh algorithm 6, all faces at once: conformal, uniform
+    DELAUNAY = "gmsh-delaunay"  #: gmsh algorithm 5, all faces at once: another code path, 2x faster, cv 0.18
+    PER_FACE = "gmsh-per-face"  #: gmsh algorithm 1 (MeshAdapt, the most robust, 4x slower) face by face;
+    #: not conformal across edges (the PFH's crack fallback handles that)
+    BREPMESH = "occt-brepmesh"  #: OCCT BRepMesh, then pymeshlab isotropic remeshing to the edge length
+
+
+#: the fallback chain of the pipeline, first choice first
+MESH_CHAIN: tuple[MeshStrategy, ...] = (MeshStrategy.FRONTAL_DELAUNAY, MeshStrategy.DELAUNAY,
+                                        MeshStrategy.PER_FACE, MeshStrategy.BREPMESH)
+_GMSH_ALGORITHM = {MeshStrategy.FRONTAL_DELAUNAY: 6, MeshStrategy.DELAUNAY: 5, MeshStrategy.PER_FACE: 1}
 
 
 def _ensure_gmsh() -> None:
@@ -81,11 +96,11 @@ def _face_props(face: TopoDS_Face) -> tuple[float, np.ndarray]:
 
 
 def _match_surfaces(faces: list[TopoDS_Face], numbers: list[int], tags: list[int], scale: float,
-                    part: CadPart) -> dict[int, int]:
+                    where: object) -> dict[int, int]:
     """gmsh surface tag -> FaceN, by area and centre of area (an optimal assignment, then verified)."""
     if len(tags) != len(faces):
         raise InputError(f"gmsh imported {len(tags)} surfaces for {len(faces)} selected faces "
-                         f"({_names(numbers)})", part.path)
+                         f"({_names(numbers)})", where)
     ours = [_face_props(f) for f in faces]
     a_ours = np.array([a for a, _ in ours])
     c_ours = np.array([c for _, c in ours])
@@ -96,7 +111,7 @@ def _match_surfaces(faces: list[TopoDS_Face], numbers: list[int], tags: list[int
     rows, cols = linear_sum_assignment(cost)
     bad = cost[rows, cols] > 1e-4  # both sides compute GProp on the same geometry: agreement is ~1e-12
     if bad.any():
-        raise InputError(f"cannot match gmsh surfaces to {_names(np.array(numbers)[rows[bad]])}", part.path)
+        raise InputError(f"cannot match gmsh surfaces to {_names(np.array(numbers)[rows[bad]])}", where)
     return {tags[c]: numbers[r] for r, c in zip(rows, cols)}
 
 
@@ -149,7 +164,7 @@ class _FaceMesh:
 
 
 def _mesh_with_gmsh(brep: Path, numbers: list[int], faces: list[TopoDS_Face], target: float,
-                    part: CadPart) -> tuple[np.ndarray, list[_FaceMesh]]:
+                    where: object, algorithm: int = 6) -> tuple[np.ndarray, list[_FaceMesh]]:
     """Mesh the BREP compound; return node coordinates (k, 3) and each face's triangles and normals."""
     _ensure_gmsh()
     gmsh.clear()
@@ -159,13 +174,14 @@ def _mesh_with_gmsh(brep: Path, numbers: list[int], faces: list[TopoDS_Face], ta
             gmsh.model.occ.importShapes(str(brep), highestDimOnly=True)
             gmsh.model.occ.synchronize()
     except Exception as exc:  # gmsh raises a bare Exception with its last error message
-        raise InputError(f"gmsh could not import {_names(numbers)}: {exc}", part.path) from None
+        raise InputError(f"gmsh could not import {_names(numbers)}: {exc}", where) from None
     tags = sorted(t for _, t in gmsh.model.getEntities(2))
     xmin, ymin, zmin, xmax, ymax, zmax = gmsh.model.getBoundingBox(-1, -1)
     scale = max(math.dist((xmin, ymin, zmin), (xmax, ymax, zmax)), 1e-9)
-    tag_face = _match_surfaces(faces, numbers, tags, scale, part)
+    tag_face = _match_surfaces(faces, numbers, tags, scale, where)
     for key, value in GMSH_OPTIONS.items():
         gmsh.option.setNumber(key, value)
+    gmsh.option.setNumber("Mesh.Algorithm", algorithm)
     gmsh.option.setNumber("Mesh.MeshSizeMax", target)
     gmsh.option.setNumber("Mesh.MeshSizeMin", 0.8 * target)
     error = ""
@@ -192,62 +208,16 @@ def _mesh_with_gmsh(brep: Path, numbers: list[int], faces: list[TopoDS_Face], ta
                                   lut[inner.astype(np.int64)], normals))
     if failed or error:
         what = _names(sorted(failed)) if failed else _names(numbers)
-        raise InputError(f"gmsh could not mesh {what}{': ' + error if error else ''}", part.path)
+        raise InputError(f"gmsh could not mesh {what}{': ' + error if error else ''}", where)
     return xyz.reshape(-1, 3), per_face
 
 
-def mesh_timeout_s() -> float:
-    """Seconds one gmsh call may take: ``FFC_MESH_TIMEOUT`` or 60."""
-    try:
-        return max(1.0, float(os.environ.get("FFC_MESH_TIMEOUT", _DEFAULT_TIMEOUT_S)))
-    except ValueError:
-        return _DEFAULT_TIMEOUT_S
-
-
-def _mesh_watched(brep: Path, numbers: list[int], faces: list[TopoDS_Face], target: float,
-                  part: CadPart) -> tuple[np.ndarray, list[_FaceMesh]]:
-    """:func:`_mesh_with_gmsh` in a forked child, killed after :func:`mesh_timeout_s`."""
-    out = brep.with_suffix(".npz")
-    err = brep.with_suffix(".err")
-    pid = os.fork()
-    if pid == 0:  # the child: mesh, write the arrays, leave without running any exit handler
-        code = 0
-        try:
-            xyz, per_face = _mesh_with_gmsh(brep, numbers, faces, target, part)
-            arrays: dict[str, np.ndarray] = {"xyz": xyz, "numbers": np.array([f.number for f in per_face])}
-            for i, f in enumerate(per_face):
-                arrays[f"t{i}"], arrays[f"i{i}"], arrays[f"n{i}"] = f.triangles, f.interior, f.exact_normals
-            np.savez(out, **arrays)
-        except InputError as exc:
-            err.write_text(str(exc))
-            code = 3
-        except BaseException as exc:  # noqa: BLE001 - reported by the parent
-            err.write_text(f"gmsh failed on {_names(numbers)}: {exc.__class__.__name__}: {exc}")
-            code = 4
-        os._exit(code)
-    deadline = time.monotonic() + mesh_timeout_s()
-    status = None
-    while time.monotonic() < deadline:
-        done, status = os.waitpid(pid, os.WNOHANG)
-        if done:
-            break
-        time.sleep(0.005)
-    else:
-        os.kill(pid, signal.SIGKILL)
-        os.waitpid(pid, 0)
-        raise InputError(f"gmsh did not finish meshing {_names(numbers)} within {mesh_timeout_s():.0f} s "
-                         "(set FFC_MESH_TIMEOUT to allow more)", part.path)
-    if err.exists():
-        raise InputError(err.read_text().split(": ", 1)[-1] if part.path else err.read_text(), part.path)
-    if not out.exists() or os.WEXITSTATUS(status or 0) != 0:
-        raise InputError(f"gmsh crashed while meshing {_names(numbers)}", part.path)
-    with np.load(out) as z:
-        per_face = [_FaceMesh(int(n), z[f"t{i}"], z[f"i{i}"], z[f"n{i}"]) for i, n in enumerate(z["numbers"])]
-        return z["xyz"], per_face
-
-
-def tessellate_faces(part: CadPart, face_numbers: Iterable[int], target_edge_mm: float = 0.5) -> SurfaceMesh:
+def tessellate_faces(part: CadPart, face_numbers: Iterable[int], target_edge_mm: float = 0.5,
+                     strategy: MeshStrategy = MeshStrategy.FRONTAL_DELAUNAY) -> SurfaceMesh:
     """One conformal, near-uniform triangle mesh of the selected faces, oriented out of the solid.
+
+    Runs in the calling process with one strategy and no time limit; the pipeline runs
+    :func:`mesh_brep` in watched worker processes with the whole :data:`MESH_CHAIN` instead.
 
     Vertex normals: inside a face, the exact surface normal at the node (gmsh evaluates it at the node's
     (u, v) in one vectorised call per face), signed like that face's outward triangles; on the edges
@@ -260,6 +230,7 @@ def tessellate_faces(part: CadPart, face_numbers: Iterable[int], target_edge_mm:
         part: the part.
         face_numbers: the 1-based ``FaceN`` to mesh (order and repeats do not matter).
         target_edge_mm: target edge length; gmsh sizes are clamped to [0.8, 1] x this.
+        strategy: how to mesh (:class:`MeshStrategy`).
 
     Returns:
         the mesh: ``vertices (n, 3) float``, ``triangles (m, 3) int`` counter-clockwise seen from
@@ -268,28 +239,98 @@ def tessellate_faces(part: CadPart, face_numbers: Iterable[int], target_edge_mm:
         gives the same output.
 
     Raises:
-        InputError: no faces, a face number out of range, a bad target, or a face gmsh cannot mesh
-            or does not mesh within :func:`mesh_timeout_s` (the message names the face).
+        InputError: no faces, a face number out of range, a bad target, or a face the strategy cannot
+            mesh (the message names the face).
     """
     numbers = sorted({int(n) for n in face_numbers})
+    check_target(target_edge_mm, part.path)
     if not numbers:
         raise InputError("no faces selected for tessellation", part.path)
-    if not (math.isfinite(target_edge_mm) and target_edge_mm > 0):
-        raise InputError(f"target edge length must be > 0 mm, got {target_edge_mm}", part.path)
     faces = [part.face(n) for n in numbers]
+    with tempfile.TemporaryDirectory(prefix="ffc-tess-") as tmp:
+        brep = write_faces_brep(faces, Path(tmp) / "faces.brep")
+        return mesh_brep(brep, numbers, float(target_edge_mm), strategy, part.path)
+
+
+def check_target(target_edge_mm: float, where: object) -> None:
+    """Raise ``InputError`` unless the edge length is finite and > 0."""
+    if not (math.isfinite(target_edge_mm) and target_edge_mm > 0):
+        raise InputError(f"target edge length must be > 0 mm, got {target_edge_mm}", where)
+
+
+def write_faces_brep(faces: list[TopoDS_Face], path: Path) -> Path:
+    """Write the faces as one BREP compound (each keeps its orientation in the solid); returns ``path``."""
     builder, comp = BRep_Builder(), TopoDS_Compound()
     builder.MakeCompound(comp)
     for f in faces:
-        builder.Add(comp, f)  # each face keeps its orientation in the solid
-    with _GMSH_LOCK, tempfile.TemporaryDirectory(prefix="ffc-tess-") as tmp:
-        brep = Path(tmp) / "faces.brep"
-        BRepTools.Write_s(comp, str(brep))
-        xyz, per_face = _mesh_watched(brep, numbers, faces, float(target_edge_mm), part)
+        builder.Add(comp, f)
+    BRepTools.Write_s(comp, str(path))
+    return path
+
+
+def _read_faces_brep(path: Path) -> list[TopoDS_Face]:
+    shape = TopoDS_Shape()
+    BRepTools.Read_s(shape, str(path), BRep_Builder())
+    out: list[TopoDS_Face] = []
+    exp = TopExp_Explorer(shape, TopAbs_FACE)
+    while exp.More():  # the order they were added in
+        out.append(TopoDS.Face(exp.Current()))
+        exp.Next()
+    return out
+
+
+def mesh_brep(brep: Path, numbers: list[int], target_edge_mm: float, strategy: MeshStrategy,
+              where: object = None) -> SurfaceMesh:
+    """Mesh a compound written by :func:`write_faces_brep` (face ``i`` is ``FaceN = numbers[i]``).
+
+    This is what a pipeline worker process runs (see :func:`tessellate_faces` for the result).
+
+    Args:
+        brep: the compound's file.
+        numbers: sorted ``FaceN`` of its faces, in order.
+        target_edge_mm: the edge length.
+        strategy: see :class:`MeshStrategy`.
+        where: the part, for messages.
+
+    Raises:
+        InputError: the strategy could not mesh a face (named).
+    """
+    check_target(target_edge_mm, where)
+    faces = _read_faces_brep(Path(brep))
+    if len(faces) != len(numbers):
+        raise InputError(f"the face file holds {len(faces)} faces, not {len(numbers)}", where)
+    strategy = MeshStrategy(strategy)
+    if strategy is MeshStrategy.BREPMESH:
+        from ffc_cad.cad.brepmesh import brepmesh_faces
+
+        return brepmesh_faces(faces, numbers, target_edge_mm, where)
+    algorithm = _GMSH_ALGORITHM[strategy]
+    with _GMSH_LOCK:
+        if strategy is MeshStrategy.PER_FACE:
+            xyz, per_face = _mesh_face_by_face(Path(brep).parent, numbers, faces, target_edge_mm, where,
+                                               algorithm)
+        else:
+            xyz, per_face = _mesh_with_gmsh(Path(brep), numbers, faces, target_edge_mm, where, algorithm)
     by_number = dict(zip(numbers, faces))
     for fm in per_face:
         if _outward_sign(by_number[fm.number], xyz, fm.triangles) < 0:
             fm.triangles = fm.triangles[:, [0, 2, 1]]
     return _assemble(xyz, per_face)
+
+
+def _mesh_face_by_face(tmp: Path, numbers: list[int], faces: list[TopoDS_Face], target: float, where: object,
+                       algorithm: int) -> tuple[np.ndarray, list[_FaceMesh]]:
+    """Each face meshed alone: nodes on shared edges are not shared (a cracked, non-conformal mesh)."""
+    blocks: list[np.ndarray] = []
+    per_face: list[_FaceMesh] = []
+    offset = 0
+    for n, face in zip(numbers, faces):
+        one = write_faces_brep([face], tmp / f"face{n}.brep")
+        xyz, (fm,) = _mesh_with_gmsh(one, [n], [face], target, where, algorithm)
+        blocks.append(xyz)
+        per_face.append(_FaceMesh(n, fm.triangles + offset, fm.interior + offset, fm.exact_normals))
+        offset += len(xyz)
+    return np.concatenate(blocks), per_face
 
 
 def _assemble(xyz: np.ndarray, per_face: list[_FaceMesh]) -> SurfaceMesh:

@@ -68,7 +68,8 @@ def describe(mesh: SurfaceMesh, params: Params) -> FeatureDescriptor:
             f" (about {params.min_vertices * 0.22 * params.target_edge_mm ** 2 / 0.25:.0f} mm2 of surface)")
     # small features keep at least min_keypoints key points: N_v / 100 alone would give a 5 mm boss
     # only a handful, too few for a word histogram or a thickness histogram
-    k = min(n, max(n_keypoints_for(n, params), params.min_keypoints))
+    # and large ones at most max_keypoints: the histograms are normalised, more points only add cost
+    k = min(n, max(min(n_keypoints_for(n, params), params.max_keypoints), params.min_keypoints))
     t0 = time.perf_counter()
     kp = sample_keypoints(mesh.vertices, k, seed=params.seed, max_iter=params.kmeans_max_iter,
                           tol=params.kmeans_tol, seed_sample=params.kmeans_seed_sample,
