@@ -144,14 +144,20 @@ def _as_features(part, features: FeaturesLike) -> list[Feature]:
 
 def _results(described: list, clf) -> list[FeatureResult]:
     results = []
+    classes = [str(c) for c in clf.classes_]
     for d in described:
+        if d.error is not None:  # reported, not classified: label None
+            results.append(FeatureResult(id=d.feature.id, faces=d.feature.face_names, label=None, confidence=0.0,
+                                         votes={}, n_vertices=0, n_keypoints=0, edge_stats_mm={},
+                                         timings_s=dict(d.timings), true_label=d.feature.label, error=d.error,
+                                         mesh=dict(d.mesh_info)))
+            continue
         t0 = time.perf_counter()
         vec = clf.transform([d.descriptor])
         t_bof = time.perf_counter() - t0
         t0 = time.perf_counter()
         votes = clf.votes_vectors(vec)[0]
         t_knn = time.perf_counter() - t0
-        classes = [str(c) for c in clf.classes_]
         best = clf.decide(votes[None, :], vec)[0] if hasattr(clf, "decide") else classes[int(votes.argmax())]
         best = str(best)
         timings = dict(d.timings, bof=t_bof, knn=t_knn)
@@ -162,11 +168,12 @@ def _results(described: list, clf) -> list[FeatureResult]:
                 label=best,
                 confidence=float(votes[classes.index(best)]),
                 votes={c: float(v) for c, v in zip(classes, votes)},
-                n_vertices=d.mesh.n_vertices,
+                n_vertices=d.n_vertices,
                 n_keypoints=int(len(d.descriptor.keypoints)),
-                edge_stats_mm=d.mesh.edge_stats(),
+                edge_stats_mm=d.edge_stats,
                 timings_s=timings,
                 true_label=d.feature.label,
+                mesh=dict(d.mesh_info),
             )
         )
     return results
@@ -192,12 +199,14 @@ def classify(
         out_step: when given, also write a STEP whose classified faces carry names and colours.
 
     Returns:
-        The report; ``report.labels()`` maps feature ids to classes.
+        The report; ``report.labels()`` maps feature ids to classes. A feature that could not be meshed
+        or described has label None and an ``error`` (``report.failed()`` lists them); the others are
+        classified and, with ``out_step``, written as usual.
 
     Raises:
         InputError, ModelError, OutputError: bad part, features, model or output path.
     """
-    from ffc_cad.pipeline import MESH_SUFFIXES, DescribedFeature, describe_mesh, describe_part_features
+    from ffc_cad.pipeline import MESH_SUFFIXES, DescribedFeature, describe_features, describe_mesh
 
     if model is None or isinstance(model, (str, Path)):
         clf = load_model(model)
@@ -222,7 +231,7 @@ def classify(
     if features is None:
         raise InputError("no features given: name the faces of each feature (a feature map)", cad.path)
     feats = _as_features(cad, features)
-    described = describe_part_features(cad.path or Path("<shape>"), feats, params, part=cad)
+    described = describe_features(cad.path or Path("<shape>"), feats, params, part=cad)
     report = ClassificationReport(
         str(cad.path) if cad.path else "<shape>", model_summary(clf, source), _results(described, clf)
     )
@@ -238,6 +247,8 @@ def write_labels(cad, report: ClassificationReport, out_step: str | Path) -> Non
 
     face_labels: dict[int, tuple[str, tuple[float, float, float]]] = {}
     for res in report.features:
+        if res.label is None:  # a feature that could not be classified stays unnamed and uncoloured
+            continue
         for name in res.faces:
             face_labels[parse_face_name(name)] = (face_name_for(res.label, res.id), colour_for(res.label))
     write_labeled_step(cad, face_labels, Path(out_step))

@@ -1,7 +1,8 @@
 """The ``ffc`` command line: STEP in, labels out.
 
 Exit codes (see :class:`ffc_cad.errors.ExitCode`): 0 success, 2 bad input (one line ``error: ...`` on
-stderr, no traceback, no output file left), 1 an internal error (a bug; ``FFC_DEBUG=1`` shows the
+stderr, no traceback, no output file left), 3 some features could not be classified (report and STEP
+written, those features with ``"label": null`` and an ``"error"``), 1 an internal error (a bug; ``FFC_DEBUG=1`` shows the
 traceback), 130 interrupted. Results go to stdout, messages to stderr, so ``ffc classify ... --report -``
 can feed a pipe.
 """
@@ -82,7 +83,9 @@ def cmd_classify(args: argparse.Namespace) -> int:
             for p, what in ((report_path, "report"), (step_path, "labeled STEP")):
                 if p is not None:
                     print(f"{what}: {p}")
-    return ExitCode.OK
+    for f in report.failed():
+        print(f"warning: feature {f.id!r} not classified: {f.error}", file=sys.stderr)
+    return ExitCode.SOME_FEATURES_FAILED if report.failed() else ExitCode.OK
 
 
 def cmd_train(args: argparse.Namespace) -> int:
@@ -227,7 +230,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="ffc",
         description="Free-form feature classification (boss / rib / other) on CAD models for FE meshing.",
-        epilog="Exit codes: 0 ok, 2 bad input (one-line error on stderr), 1 internal error, 130 interrupted.",
+        epilog="Exit codes: 0 ok, 2 bad input (one-line error on stderr), 3 some features not classified "
+               "(outputs written), 1 internal error, 130 interrupted.",
     )
     parser.add_argument("--version", action="version", version=f"ffc {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)

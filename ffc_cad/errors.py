@@ -17,6 +17,7 @@ class ExitCode(IntEnum):
     OK = 0
     INTERNAL = 1  #: an unexpected failure (a bug): the only case that prints a traceback
     BAD_INPUT = 2  #: bad input file, feature map, model file, arguments or output path
+    SOME_FEATURES_FAILED = 3  #: outputs written, but some features could not be meshed or described
     INTERRUPTED = 130
 
 

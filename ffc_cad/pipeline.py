@@ -7,10 +7,8 @@ works on descriptors only.
 
 from __future__ import annotations
 
-import multiprocessing
-import os
 import time
-from concurrent.futures import ProcessPoolExecutor
+from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
@@ -19,6 +17,7 @@ from ffc_cad.errors import InputError
 from ffc_cad.featuremap import Feature, FeatureMap, load_feature_map
 from ffc_cad.mesh.surface import SurfaceMesh
 from ffc_cad.params import Params
+from ffc_cad.workers import default_workers, worker_pool
 
 __all__ = [
     "MESH_SUFFIXES",
@@ -26,6 +25,7 @@ __all__ = [
     "DatasetDescriptors",
     "describe_mesh",
     "describe_part_features",
+    "describe_features",
     "describe_dataset",
     "find_feature_maps",
 ]
@@ -37,19 +37,33 @@ Progress = Callable[[int, int, str], None]
 
 @dataclass
 class DescribedFeature:
-    """One feature after tessellation and description.
+    """One feature after tessellation and description (or the reason it could not be described).
 
     Attributes:
         feature: the feature as given in the map (for mesh input: id ``"mesh"``, no faces).
-        mesh: its dense triangle mesh.
-        descriptor: key points, PFHs and thickness histogram.
+        mesh: its dense triangle mesh (None when failed, or when not kept for a training set).
+        descriptor: key points, PFHs and thickness histogram (None when failed).
         timings: seconds per stage: ``tessellate``, ``keypoints``, ``pfh``, ``th``.
+        error: why the feature could not be meshed or described (None: it was).
+        n_vertices: the mesh's vertex count.
+        edge_stats: the mesh's edge statistics (mm).
+        mesh_info: ``strategy`` (the meshing that worked), ``edge_mm`` (the size asked for),
+            ``area_mm2`` and ``failed`` (``[strategy, reason]`` of strategies that did not work).
     """
 
     feature: Feature
-    mesh: SurfaceMesh
-    descriptor: object  # ffc_cad.descriptors.FeatureDescriptor
+    mesh: SurfaceMesh | None
+    descriptor: object | None  # ffc_cad.descriptors.FeatureDescriptor
     timings: dict[str, float] = field(default_factory=dict)
+    error: str | None = None
+    n_vertices: int = 0
+    edge_stats: dict[str, float] = field(default_factory=dict)
+    mesh_info: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.mesh is not None and not self.n_vertices:
+            self.n_vertices = self.mesh.n_vertices
+            self.edge_stats = self.mesh.edge_stats()
 
 
 def describe_mesh(mesh: SurfaceMesh, params: Params, where: str) -> tuple[object, dict[str, float]]:
@@ -64,40 +78,85 @@ def describe_mesh(mesh: SurfaceMesh, params: Params, where: str) -> tuple[object
 
 
 def describe_part_features(
-    part_path: Path, features: Sequence[Feature], params: Params, part: object | None = None
+    part_path: Path, features: Sequence[Feature], params: Params, part: object | None = None,
+    workers: int | None = None,
 ) -> list[DescribedFeature]:
-    """Tessellate and describe each feature of a STEP/BREP part.
+    """Tessellate and describe each feature of a STEP/BREP part; any failed feature is an error.
+
+    Like :func:`describe_features`, but the first feature that could not be described raises.
+
+    Raises:
+        InputError: unreadable part, unknown faces, a feature that cannot be meshed or is too small
+            for key points.
+    """
+    out = describe_features(part_path, features, params, part=part, workers=workers)
+    for d in out:
+        if d.error is not None:
+            raise InputError(d.error)
+    return out
+
+
+def describe_features(
+    part_path: Path,
+    features: Sequence[Feature],
+    params: Params,
+    part: object | None = None,
+    workers: int | None = None,
+    pool: object | None = None,
+    keep_mesh: bool = True,
+) -> list[DescribedFeature]:
+    """Tessellate and describe the features of a STEP/BREP part, in parallel worker processes.
+
+    Each feature is meshed along the fallback chain within its time budget
+    (:mod:`ffc_cad.featurejobs`); one that still fails comes back with ``error`` set, and the others
+    are described as usual.
 
     Args:
         part_path: the part file (used for error messages and to load it when ``part`` is None).
         features: the features to describe; their face numbers must exist in the part.
         params: method parameters.
         part: an already loaded :class:`ffc_cad.cad.reader.CadPart`.
+        workers: worker processes (default: ``FFC_WORKERS`` or the CPU count, at most one per feature).
+        pool: a running :func:`ffc_cad.workers.worker_pool` to use instead of starting one.
+        keep_mesh: keep each feature's mesh in the result.
 
     Returns:
         One :class:`DescribedFeature` per feature, in order.
 
     Raises:
-        InputError: unreadable part, unknown faces, a feature too small for key points.
+        InputError: unreadable part or unknown faces (nothing is meshed then).
     """
     from ffc_cad.cad.reader import load_part
-    from ffc_cad.cad.tessellate import tessellate_faces
+    from ffc_cad.featurejobs import feature_jobs, import_worker_modules, run_feature_jobs, temporary_folder
 
-    if part is None:
-        part = load_part(part_path)
-    n_faces = part.n_faces
-    out: list[DescribedFeature] = []
-    for feat in features:
-        bad = [n for n in feat.faces if n > n_faces]
-        if bad:
-            raise InputError(
-                f"feature {feat.id!r} names Face{bad[0]}, but the part has only {n_faces} faces", part_path
-            )
-        t0 = time.perf_counter()
-        mesh = tessellate_faces(part, list(feat.faces), target_edge_mm=params.target_edge_mm)
-        t_tess = time.perf_counter() - t0
-        desc, timings = describe_mesh(mesh, params, f"{part_path}: feature {feat.id!r}")
-        out.append(DescribedFeature(feat, mesh, desc, {"tessellate": t_tess, **timings}))
+    if not features:
+        return []
+    with ExitStack() as stack:
+        if pool is None:  # start the workers first: they import while the part is read
+            n = min(workers or default_workers(), len(features))
+            pool = stack.enter_context(worker_pool(n, initializer=import_worker_modules))
+        if part is None:
+            part = load_part(part_path)
+        n_faces = part.n_faces
+        for feat in features:
+            bad = [n for n in feat.faces if n > n_faces]
+            if bad:
+                raise InputError(
+                    f"feature {feat.id!r} names Face{bad[0]}, but the part has only {n_faces} faces", part_path
+                )
+        folder = Path(stack.enter_context(temporary_folder()))
+        jobs = feature_jobs(part, features, params, folder, str(part_path), keep_mesh=keep_mesh)
+        outcomes = run_feature_jobs(pool, jobs)
+    out = []
+    for feat, job, res in zip(features, jobs, outcomes):
+        info = {"strategy": res.attempt, "edge_mm": job.edge_mm, "area_mm2": job.area_mm2,
+                "failed": [list(f) for f in res.failures]}
+        if res.ok:
+            v = res.value
+            out.append(DescribedFeature(feat, v.mesh, v.descriptor, v.timings, None, v.n_vertices,
+                                        v.edge_stats, info))
+        else:
+            out.append(DescribedFeature(feat, None, None, {"tessellate": res.seconds}, res.error, mesh_info=info))
     return out
 
 
@@ -133,44 +192,16 @@ class DatasetDescriptors:
     skipped: list[tuple[str, str]] = field(default_factory=list)
 
 
-def _describe_map(args: tuple[str, dict]) -> tuple[list[object], list[str], list[str], list[int], list[dict], list]:
+def _load_training_map(map_path: Path) -> tuple[FeatureMap, object]:
     from ffc_cad.cad.reader import load_part
 
-    map_path, params_dict = args
-    params = Params.from_dict(params_dict)
     fmap = load_feature_map(map_path)
     unlabelled = [f.id for f in fmap.features if f.label is None]
     if unlabelled:
         raise InputError(f"feature {unlabelled[0]!r} has no label (training data must be labelled)", map_path)
     part = load_part(fmap.part_path())
     fmap.validate_faces(part.n_faces)  # a bad map is an error; only unmeshable features are skipped below
-    described, skipped = [], []
-    # one feature that cannot be meshed or is too small must not sink a whole training set: it is
-    # left out, and reported
-    for feat in fmap.features:
-        try:
-            described += describe_part_features(fmap.part_path(), [feat], params, part=part)
-        except InputError as exc:
-            skipped.append((f"{Path(fmap.part).name}#{feat.id}", str(exc)))
-    return (
-        [d.descriptor for d in described],
-        [d.feature.label for d in described],  # type: ignore[misc]
-        [f"{Path(fmap.part).name}#{d.feature.id}" for d in described],
-        [d.mesh.n_vertices for d in described],
-        [d.timings for d in described],
-        skipped,
-    )
-
-
-def default_workers() -> int:
-    """Worker processes for dataset description: ``FFC_WORKERS`` or the CPU count."""
-    env = os.environ.get("FFC_WORKERS")
-    if env:
-        try:
-            return max(1, int(env))
-        except ValueError:
-            pass
-    return max(1, os.cpu_count() or 1)
+    return fmap, part
 
 
 def describe_dataset(
@@ -181,43 +212,39 @@ def describe_dataset(
 ) -> DatasetDescriptors:
     """Tessellate and describe every labelled feature of a dataset folder.
 
-    The folder holds ``PART.step`` + ``PART.features.json`` pairs. Parts are processed in parallel
-    worker processes (each has its own gmsh); the result does not depend on the number of workers.
+    The folder holds ``PART.step`` + ``PART.features.json`` pairs. Every map and part is read and
+    checked first; then all features go through one pool of worker processes (each has its own gmsh);
+    the result does not depend on the number of workers. One feature that cannot be meshed or is too
+    small must not sink a whole training set: it is left out, and listed in ``skipped``.
 
     Args:
         dataset_dir: the folder.
         params: method parameters.
         progress: called as ``progress(done, total, name)`` after each part.
-        workers: worker processes (default :func:`default_workers`).
+        workers: worker processes (default :func:`ffc_cad.workers.default_workers`).
 
     Raises:
         InputError: no feature maps, an unlabelled feature, or any bad part or map.
     """
     maps = find_feature_maps(Path(dataset_dir))
-    jobs = [(str(m), params.to_dict()) for m in maps]
-    n_workers = min(workers or default_workers(), len(jobs))
     result = DatasetDescriptors([], [], [], [], [])
-
-    def _collect(i: int, res: tuple) -> None:
-        d, lab, ids, nv, tm, sk = res
-        result.skipped += sk
-        result.descriptors += d
-        result.labels += lab
-        result.ids += ids
-        result.n_vertices += nv
-        result.timings += tm
-        if progress is not None:
-            progress(i + 1, len(jobs), maps[i].name)
-
-    if n_workers <= 1:
-        for i, job in enumerate(jobs):
-            _collect(i, _describe_map(job))
-    else:
-        # spawn, not fork: OCCT and gmsh keep global state that must not be shared with a child
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=n_workers, mp_context=ctx) as pool:
-            for i, res in enumerate(pool.map(_describe_map, jobs)):
-                _collect(i, res)
+    with worker_pool(workers or default_workers()) as pool:
+        for i, m in enumerate(maps):
+            fmap, part = _load_training_map(m)
+            name = Path(fmap.part).name
+            for d in describe_features(fmap.part_path(), fmap.features, params, part=part, pool=pool,
+                                       keep_mesh=False):
+                fid = f"{name}#{d.feature.id}"
+                if d.error is not None:
+                    result.skipped.append((fid, d.error))
+                    continue
+                result.descriptors.append(d.descriptor)
+                result.labels.append(d.feature.label)  # type: ignore[arg-type]
+                result.ids.append(fid)
+                result.n_vertices.append(d.n_vertices)
+                result.timings.append(d.timings)
+            if progress is not None:
+                progress(i + 1, len(maps), m.name)
     return result
 
 

@@ -23,18 +23,20 @@ class FeatureResult:
     Attributes:
         id: feature id from the map.
         faces: its faces, ``["Face7", ...]`` (empty for mesh input).
-        label: predicted class.
+        label: predicted class; None when the feature could not be classified (see ``error``).
         confidence: fraction of the K_N neighbours that voted for ``label``.
         votes: vote fraction per class.
         n_vertices, n_keypoints: mesh and key point counts.
         edge_stats_mm: edge-length statistics of the dense mesh.
         timings_s: seconds per stage.
         true_label: the map's label, when it had one.
+        error: why the feature could not be meshed or described (then ``label`` is None).
+        mesh: how it was meshed: ``strategy``, ``edge_mm``, ``area_mm2``, ``failed`` strategies.
     """
 
     id: str
     faces: list[str]
-    label: str
+    label: str | None
     confidence: float
     votes: dict[str, float]
     n_vertices: int
@@ -42,6 +44,8 @@ class FeatureResult:
     edge_stats_mm: dict[str, float]
     timings_s: dict[str, float]
     true_label: str | None = None
+    error: str | None = None
+    mesh: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -58,6 +62,10 @@ class FeatureResult:
         }
         if self.true_label is not None:
             out["true_label"] = self.true_label
+        if self.mesh:
+            out["mesh"] = {k: (round(float(v), 4) if isinstance(v, float) else v) for k, v in self.mesh.items()}
+        if self.error is not None:
+            out["error"] = self.error
         return out
 
 
@@ -70,9 +78,13 @@ class ClassificationReport:
     features: list[FeatureResult] = field(default_factory=list)
     labeled_step: str | None = None
 
-    def labels(self) -> dict[str, str]:
-        """``{feature id: label}``."""
+    def labels(self) -> dict[str, str | None]:
+        """``{feature id: label}`` (None for a feature that could not be classified)."""
         return {f.id: f.label for f in self.features}
+
+    def failed(self) -> list[FeatureResult]:
+        """The features that could not be classified."""
+        return [f for f in self.features if f.error is not None]
 
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -101,6 +113,8 @@ class ClassificationReport:
                 faces = faces[:25] + "..."
             total = sum(f.timings_s.get(k, 0.0) for k in TIMING_KEYS)
             label = f.label if f.true_label in (None, f.label) else f"{f.label} (map: {f.true_label})"
+            if f.label is None:
+                label = "FAILED (see report)"
             rows.append((f.id, faces or "-", label, f"{f.confidence:.2f}", str(f.n_vertices), f"{total:.2f}"))
         widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
         lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]

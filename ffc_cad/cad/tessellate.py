@@ -46,7 +46,7 @@ from ffc_cad.cad.reader import CadPart
 from ffc_cad.errors import InputError
 from ffc_cad.mesh.surface import SurfaceMesh, vertex_normals
 
-__all__ = ["tessellate_faces", "mesh_brep", "write_faces_brep", "MeshStrategy", "MESH_CHAIN", "GMSH_OPTIONS"]
+__all__ = ["tessellate_faces", "mesh_brep", "write_faces_brep", "face_area", "check_target", "MeshStrategy", "MESH_CHAIN", "GMSH_OPTIONS"]
 
 _GMSH_LOCK = threading.Lock()
 _SAMPLES_PER_FACE = 9  # triangles per face whose normal is checked against the exact surface normal
@@ -93,6 +93,11 @@ def _face_props(face: TopoDS_Face) -> tuple[float, np.ndarray]:
     BRepGProp.SurfaceProperties_s(face, props)
     c = props.CentreOfMass()
     return float(props.Mass()), np.array([c.X(), c.Y(), c.Z()])
+
+
+def face_area(face: TopoDS_Face) -> float:
+    """The face's area (mm2)."""
+    return _face_props(face)[0]
 
 
 def _match_surfaces(faces: list[TopoDS_Face], numbers: list[int], tags: list[int], scale: float,

@@ -1,0 +1,184 @@
+"""Spawned, reused worker processes with a time budget per job and a chain of fallback attempts.
+
+Used for everything that may hang or crash in native code (gmsh loops for ever on some B-spline
+faces): the pool is pebble's ``ProcessPool`` in the ``spawn`` context (OCCT and gmsh keep global
+state that must not be forked), a job attempt that runs out of time has its worker killed and
+replaced, and :func:`worker_pool` kills every worker in a ``finally``, so Ctrl-C or an exception
+leaves no child process.
+
+Partial-failure semantics (:func:`run_with_fallbacks`): each job is tried with ``attempts[0]``; a job
+whose attempt fails (an exception, a timeout, a crashed worker) is retried with the next attempt,
+within one time budget per job; a job whose every attempt failed, or that raised :class:`FinalError`,
+is returned as a failed :class:`JobOutcome` with the reasons. Other jobs are not affected. Results
+come back in job order and do not depend on the number of workers.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import time
+from collections.abc import Callable, Hashable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, wait
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import Any
+
+from pebble import ProcessExpired, ProcessPool
+
+__all__ = ["FinalError", "JobOutcome", "default_workers", "job_budget_s", "worker_pool", "run_with_fallbacks"]
+
+_DEFAULT_BUDGET_S = 60.0
+
+
+class FinalError(Exception):
+    """Raised by a job function for a failure that another attempt cannot fix (e.g. a too-small mesh)."""
+
+
+@dataclass
+class JobOutcome:
+    """What became of one job.
+
+    Attributes:
+        value: the job function's return value (None when it failed).
+        error: None on success, else one line: the last reason (all reasons in ``failures``).
+        attempt: the attempt that succeeded (None when failed).
+        failures: ``(attempt, reason)`` of every failed attempt, in order.
+        seconds: wall time of the job's attempts in the workers (time queued for a worker not counted).
+    """
+
+    value: Any = None
+    error: str | None = None
+    attempt: Hashable | None = None
+    failures: list[tuple[Hashable, str]] = field(default_factory=list)
+    seconds: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+
+def default_workers() -> int:
+    """Worker processes: ``FFC_WORKERS`` or the CPU count."""
+    env = os.environ.get("FFC_WORKERS")
+    if env:
+        try:
+            return max(1, int(env))
+        except ValueError:
+            pass
+    return max(1, os.cpu_count() or 1)
+
+
+def job_budget_s() -> float:
+    """Seconds one job may take over all its attempts: ``FFC_MESH_TIMEOUT`` or 60."""
+    try:
+        return max(1.0, float(os.environ.get("FFC_MESH_TIMEOUT", _DEFAULT_BUDGET_S)))
+    except ValueError:
+        return _DEFAULT_BUDGET_S
+
+
+def _noop() -> None:
+    return None
+
+
+@contextmanager
+def worker_pool(workers: int | None = None, initializer: Callable[[], None] | None = None) -> Iterator[ProcessPool]:
+    """A pool of ``workers`` spawned processes (default :func:`default_workers`), killed on exit.
+
+    The workers start at once (each runs ``initializer``, e.g. heavy imports) while the caller goes on.
+    On leaving the block, normally or by an exception (``KeyboardInterrupt`` included), every worker
+    is terminated (SIGTERM, then SIGKILL) and joined.
+    """
+    pool = ProcessPool(max_workers=max(1, workers or default_workers()), initializer=initializer,
+                       context=multiprocessing.get_context("spawn"))
+    try:
+        pool.schedule(_noop)  # starts the workers now
+        yield pool
+    finally:
+        pool.stop()
+        pool.join()
+
+
+class _AttemptFailed(Exception):
+    """An attempt's failure as it crosses the process boundary: (reason, seconds, final)."""
+
+
+def _timed(fn: Callable[[Any, Hashable], Any], job: Any, attempt: Hashable) -> tuple[Any, float]:
+    """Runs in the worker: ``fn``'s value and its seconds; failures as :class:`_AttemptFailed`."""
+    t0 = time.monotonic()
+    try:
+        return fn(job, attempt), time.monotonic() - t0
+    except Exception as exc:  # noqa: BLE001 - reported to the parent, which falls back
+        reason = " ".join(str(exc).split()) or exc.__class__.__name__
+        raise _AttemptFailed(reason, time.monotonic() - t0, isinstance(exc, FinalError)) from None
+
+
+def _reason(exc: BaseException, timeout: float) -> tuple[str, float, bool]:
+    """(reason, seconds spent, final) of a failed attempt."""
+    if isinstance(exc, _AttemptFailed):
+        reason, seconds, final = exc.args
+        return str(reason), float(seconds), bool(final)
+    if isinstance(exc, TimeoutError):
+        return f"did not finish within {timeout:.1f} s", timeout, False
+    if isinstance(exc, ProcessExpired):
+        return f"worker process died (exit code {exc.exitcode})", 0.0, False
+    return " ".join(str(exc).split()) or exc.__class__.__name__, 0.0, False
+
+
+def run_with_fallbacks(
+    pool: ProcessPool,
+    fn: Callable[[Any, Hashable], Any],
+    jobs: Sequence[Any],
+    attempts: Sequence[Hashable],
+    budget_s: float | None = None,
+    on_done: Callable[[int, JobOutcome], None] | None = None,
+) -> list[JobOutcome]:
+    """Run ``fn(job, attempt)`` in the pool for every job, falling back along ``attempts``.
+
+    Each attempt of a job gets an equal share of what is left of its budget (a quick failure leaves
+    more to the next attempt); when it runs out, its worker is killed and the next attempt starts.
+
+    Args:
+        pool: from :func:`worker_pool`.
+        fn: a picklable module-level function; raise :class:`FinalError` to stop a job's chain.
+        jobs: picklable job descriptions.
+        attempts: picklable attempt names (e.g. meshing strategies), first choice first.
+        budget_s: seconds per job over all its attempts (default :func:`job_budget_s`).
+        on_done: called as ``on_done(job index, outcome)`` when a job is finished.
+
+    Returns:
+        one :class:`JobOutcome` per job, in job order.
+    """
+    if not attempts:
+        raise ValueError("at least one attempt is needed")
+    budget = float(budget_s if budget_s is not None else job_budget_s())
+    outcomes = [JobOutcome() for _ in jobs]
+    running: dict[Future, tuple[int, int, float]] = {}
+
+    def submit(i: int, a: int) -> None:
+        # pebble's timeout runs from the attempt's start in a worker, so time spent queueing is free
+        timeout = max((budget - outcomes[i].seconds) / (len(attempts) - a), 0.1)
+        running[pool.schedule(_timed, args=(fn, jobs[i], attempts[a]), timeout=timeout)] = (i, a, timeout)
+
+    for i in range(len(jobs)):
+        submit(i, 0)
+    while running:
+        done, _ = wait(list(running), return_when=FIRST_COMPLETED)
+        for fut in sorted(done, key=lambda f: running[f][0]):
+            i, a, timeout = running.pop(fut)
+            out = outcomes[i]
+            try:
+                out.value, seconds = fut.result()
+                out.attempt = attempts[a]
+                out.seconds += seconds
+            except Exception as exc:  # noqa: BLE001 - any failure of an attempt falls back to the next
+                reason, seconds, final = _reason(exc, timeout)
+                out.failures.append((attempts[a], reason))
+                out.seconds += seconds
+                if not final and a + 1 < len(attempts):
+                    submit(i, a + 1)
+                    continue
+                out.error = reason
+            if on_done is not None:
+                on_done(i, out)
+    return outcomes
