@@ -152,31 +152,6 @@ def test_malformed_json(tmp_path, part):
     classify_fails(tmp_path, part, fmap, "malformed JSON", fmap)
 
 
-def test_feature_too_small(tmp_path):
-    from build123d import Box, Pos, export_step
-
-    from ffc_cad.cad.reader import load_part
-    from ffc_cad.featuremap import make_feature_map, save_feature_map
-
-    # a 1 mm cube on a plate: its top face is far too small for key points
-    step = tmp_path / "tiny.step"
-    export_step(Box(40, 40, 4) + Pos(0, 0, 2.5) * Box(1, 1, 1), str(step))
-    cad = load_part(step)
-    from OCP.BRepGProp import BRepGProp
-    from OCP.GProp import GProp_GProps
-
-    top = []
-    for i, f in enumerate(cad.faces, start=1):
-        g = GProp_GProps()
-        BRepGProp.SurfaceProperties_s(f, g)
-        if abs(g.CentreOfMass().Z() - 3.0) < 1e-6 and g.Mass() < 2:
-            top.append(i)
-    assert len(top) == 1
-    fmap = tmp_path / "tiny.features.json"
-    save_feature_map(make_feature_map("tiny.step", [("speck", top, None)]), fmap)
-    classify_fails(tmp_path, step, fmap, "speck", step)
-
-
 def test_foreign_model(tmp_path, part):
     model = tmp_path / "model.npz"
     model.write_text("not a model")

@@ -1,0 +1,104 @@
+"""The worker pool: timeout path, fallback chain, partial failure, and no child left behind."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _hang_jobs import hang_unless_fallback  # noqa: E402
+
+from ffc_cad.workers import run_with_fallbacks, worker_pool  # noqa: E402
+
+
+def alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    # a zombie still answers kill(0): look at its state
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split()[2] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def wait_dead(pids: list[int], seconds: float = 10.0) -> list[int]:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline and any(alive(p) for p in pids):
+        time.sleep(0.05)
+    return [p for p in pids if alive(p)]
+
+
+def test_hung_attempt_is_killed_and_the_next_attempt_runs(tmp_path: Path) -> None:
+    jobs = [(str(tmp_path), "ok"), (str(tmp_path), "ok"), (str(tmp_path), "small"), (str(tmp_path), "broken")]
+    t0 = time.monotonic()
+    with worker_pool(2) as pool:
+        out = run_with_fallbacks(pool, hang_unless_fallback, jobs, ["gmsh-hang", "second", "third"], budget_s=6.0)
+    wall = time.monotonic() - t0
+    # the hung first attempt of every job got a third of the budget, then the chain went on
+    for o in out:
+        assert o.failures[0][0] == "gmsh-hang" and "did not finish within 2.0 s" in o.failures[0][1]
+    assert [o.ok for o in out] == [True, True, False, False]
+    assert out[0].attempt == "second" and out[1].attempt == "second"
+    assert out[2].error == "too small for key points" and len(out[2].failures) == 2  # final: no third try
+    assert out[3].error == "cannot mesh with third" and [f[0] for f in out[3].failures] == ["gmsh-hang", "second",
+                                                                                           "third"]
+    assert all(o.seconds >= 2.0 for o in out)
+    assert wall < 30
+    # every worker that ever ran, including the killed ones with gmsh in them, is gone
+    pids = [int(p.name) for p in tmp_path.iterdir()]
+    assert len(pids) >= 4  # 4 hung attempts killed, so at least 4 distinct worker processes
+    assert wait_dead(pids) == []
+
+
+def test_results_do_not_depend_on_the_number_of_workers(tmp_path: Path) -> None:
+    jobs = [(str(tmp_path), k) for k in ("ok", "small", "ok", "broken", "ok")]
+    runs = []
+    for n in (1, 3):
+        with worker_pool(n) as pool:
+            out = run_with_fallbacks(pool, hang_unless_fallback, jobs, ["first", "second"], budget_s=20)
+        runs.append([(o.ok, o.error, o.attempt) for o in out])
+    assert runs[0] == runs[1]
+    assert runs[0][1] == (False, "too small for key points", None)
+
+
+SCRIPT = textwrap.dedent("""
+    import sys
+    sys.path.insert(0, {tests!r})
+    from _hang_jobs import hang_unless_fallback
+    from ffc_cad.workers import run_with_fallbacks, worker_pool
+
+    if __name__ == "__main__":
+        with worker_pool(2) as pool:
+            run_with_fallbacks(pool, hang_unless_fallback, [({folder!r}, "ok")] * 2, ["gmsh-hang"], budget_s=600)
+""")
+
+
+def test_ctrl_c_leaves_no_worker_and_no_gmsh(tmp_path: Path) -> None:
+    folder = tmp_path / "pids"
+    folder.mkdir()
+    script = tmp_path / "run.py"
+    script.write_text(SCRIPT.format(tests=str(Path(__file__).resolve().parent), folder=str(folder)))
+    proc = subprocess.Popen([sys.executable, str(script)], env=dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path)))
+    try:
+        deadline = time.monotonic() + 120
+        while len(list(folder.iterdir())) < 2 and time.monotonic() < deadline:
+            time.sleep(0.1)
+        pids = [int(p.name) for p in folder.iterdir()]
+        assert len(pids) == 2, "both workers should be hanging in gmsh"
+        time.sleep(0.5)
+        assert all(alive(p) for p in pids)
+        proc.send_signal(signal.SIGINT)  # Ctrl-C reaches the parent only: it must kill its workers
+        assert proc.wait(timeout=30) != 0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert wait_dead(pids) == []
