@@ -135,6 +135,42 @@ class TestClassify(unittest.TestCase):
         self.assertEqual(list(o2.FFCLabels), labels_before)
         self.assertTrue(L.check_labels(o2).ok)
 
+    def test_feature_that_cannot_be_classified_is_listed_and_left_uncoloured(self):
+        # a 1 mm cube on the plate: its faces are far too small for key points, so ffc exits 3 and
+        # reports it with "label": null; the boss is classified as usual
+        o = self.doc.addObject("Part::Feature", "Speck")
+        o.Shape = T.plate_with_boss_and_rib().fuse(Part.makeBox(1, 1, 1, FreeCAD.Vector(50, 5, 6))).removeSplitter()
+        self.doc.recompute()
+        speck = [i + 1 for i, f in enumerate(o.Shape.Faces)
+                 if f.BoundBox.XMin >= 50 - 1e-9 and f.BoundBox.YMax <= 6 + 1e-9 and f.BoundBox.ZMin >= 6 - 1e-9]
+        self.assertEqual(len(speck), 5)
+        boss = T.boss_faces(o.Shape)
+        L.set_face_labels(o, {speck[0]: "rib"})  # an old label of a speck face must not survive
+        warnings = []
+        real_warn = actions.warn
+        actions.warn = warnings.append
+        try:
+            groups, result, lines = actions.classify_object(o, boss + speck, run=_sync)
+        finally:
+            actions.warn = real_warn
+        self.assertEqual(len(groups), 2)
+        by_faces = {tuple(sorted(f.faces)): f for f in result.features}
+        self.assertEqual(by_faces[tuple(sorted(boss))].label, "boss")
+        failed = by_faces[tuple(sorted(speck))]
+        self.assertIsNone(failed.label)
+        self.assertIn("too small", failed.error)
+        listed = [w for w in warnings if "not classified" in w]
+        self.assertEqual(len(listed), 1)
+        self.assertIn(failed.id, listed[0])
+        self.assertIn(f"Face{speck[0]}", listed[0])
+        stored = L.stored_labels(o)
+        self.assertEqual(sorted(stored), sorted(boss))
+        cols = L.face_colours(o)
+        for n in speck:
+            self.assertEqual(cols[n - 1][:3], L.DEFAULT_FACE_COLOUR)
+        for n in boss:
+            self.assertEqual(cols[n - 1][:3], L.colour_for("boss"))
+
     def test_classify_on_two_solid_compound(self):
         o = self.doc.addObject("Part::Feature", "Pair")
         o.Shape = T.two_solids()

@@ -57,12 +57,18 @@ def classify_object(obj, face_numbers, run=None, model: str | None = None, timeo
     model = model if model is not None else model_in_use()
     result = pipeline.classify_shape(obj.Shape, groups, model=model, run=run,
                                      timeout=timeout or prefs.timeout_s("classify"))
-    L.set_face_labels(obj, {n: f.label for f in result.features for n in f.faces})
+    # a feature ffc could not classify gets no label and keeps its colour; the report view lists it
+    L.set_face_labels(obj, {n: f.label for f in result.features if f.label is not None for n in f.faces})
+    failed = [n for f in result.features if f.label is None for n in f.faces]
+    if failed:
+        L.clear_face_labels(obj, failed)  # an earlier label of these faces is no longer the result
     check = L.check_labels(obj)
     L.apply_colours(obj, check.valid)
     lines = pipeline.summary_lines(obj.Label, result)
     for ln in lines:
         log("FFC: " + ln)
+    for ln in pipeline.failure_lines(obj.Label, result):
+        warn("FFC: " + ln)
     for p in check.problems:
         warn("FFC: " + p)
     return groups, result, lines
@@ -125,6 +131,8 @@ def export_labeled_step(obj, out_path: str, run=None, model: str | None = None):
     by_id = {f.id: f for f in result.features}
     for i, (lab, g) in enumerate(feats):
         f = by_id[f"feature-{i + 1}"]
-        if f.label != lab:
+        if f.label is None:
+            disagree.append(f"{f.id} [{','.join('Face%d' % n for n in g)}]: stored {lab}, not classified: {f.error}")
+        elif f.label != lab:
             disagree.append(f"{f.id} [{','.join('Face%d' % n for n in g)}]: stored {lab}, classifier {f.label}")
     return result, disagree

@@ -21,12 +21,15 @@ REPORT_FORMAT = "ffc-report/1"
 
 @dataclass
 class FeatureResult:
+    """One feature of the report; ``label`` is None and ``error`` says why when ffc could not classify it."""
+
     id: str
     faces: list[int]
-    label: str
+    label: str | None
     confidence: float | None
     votes: dict = field(default_factory=dict)
     raw: dict = field(default_factory=dict)
+    error: str | None = None
 
 
 @dataclass
@@ -84,7 +87,9 @@ def parse_report(report, sent: dict) -> list[FeatureResult]:
     want = {f["id"]: [_face_no(n) for n in f["faces"]] for f in sent["features"]}
     out = []
     for f in feats:
-        if not isinstance(f, dict) or not isinstance(f.get("id"), str) or not isinstance(f.get("label"), str):
+        failed = isinstance(f, dict) and f.get("label") is None and isinstance(f.get("error"), str)
+        if not isinstance(f, dict) or not isinstance(f.get("id"), str) or not (
+                isinstance(f.get("label"), str) or failed):
             raise runner.FFCRunError(f"the ffc report has a malformed feature entry: {f!r:.200}")
         if f["id"] not in want:
             raise runner.FFCRunError(f"the ffc report names a feature that was not sent: {f['id']!r}.")
@@ -94,6 +99,9 @@ def parse_report(report, sent: dict) -> list[FeatureResult]:
         conf = f.get("confidence")
         conf = float(conf) if isinstance(conf, (int, float)) else None
         votes = f.get("votes") if isinstance(f.get("votes"), dict) else {}
+        if failed:
+            out.append(FeatureResult(f["id"], faces, None, None, {}, f, f["error"]))
+            continue
         out.append(FeatureResult(f["id"], faces, f["label"].strip().lower(), conf, votes, f))
     missing = set(want) - {r.id for r in out}
     if missing:
@@ -165,9 +173,17 @@ def train(dataset_dir: str, out_model: str, run=None, timeout: float = 3600) -> 
     return res
 
 
+def failure_lines(obj_label: str, result: ClassifyResult) -> list[str]:
+    """One line per feature that ffc could not classify (its faces stay unlabelled and uncoloured)."""
+    return [f"{obj_label}: {f.id} [{','.join(f'Face{n}' for n in f.faces)}] not classified: {f.error}"
+            for f in result.features if f.label is None]
+
+
 def summary_lines(obj_label: str, result: ClassifyResult) -> list[str]:
     lines = []
     for f in result.features:
+        if f.label is None:
+            continue
         conf = "n/a" if f.confidence is None else f"{f.confidence:.2f}"
         votes = ", ".join(f"{k} {float(v):.2f}" for k, v in sorted(f.votes.items()) if isinstance(v, (int, float)))
         faces = ",".join(f"Face{n}" for n in f.faces)

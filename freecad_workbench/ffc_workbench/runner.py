@@ -122,8 +122,13 @@ def error_line(stderr: str) -> str:
     return lines[-1] if lines else "(no message on stderr)"
 
 
+#: ``ffc classify`` exit code: outputs written, some features not classified (listed in the report)
+SOME_FEATURES_FAILED = 3
+
+
 def check_result(res: RunResult) -> RunResult:
-    if res.returncode != 0:
+    partial = res.returncode == SOME_FEATURES_FAILED and len(res.args) > 1 and res.args[1] == "classify"
+    if res.returncode != 0 and not partial:
         what = "bad input" if res.returncode == 2 else f"exit code {res.returncode}"
         raise FFCRunError(f"ffc {res.args[1] if len(res.args) > 1 else ''} failed ({what}): "
                           f"{error_line(res.stderr)}")
