@@ -33,14 +33,16 @@ STAGES = ("read", "tessellate", "keypoints", "pfh", "th", "shape", "classify")
 
 def boss_part(size: float, path: Path) -> None:
     """A hollow boss ``size`` across (outer R = size/2, bore R = size/4, height size/5), 2 fillets."""
-    from build123d import Align, Axis, Box, Cylinder, Pos, export_step, fillet
+    from build123d import Align, Box, Cylinder, Pos, export_step, fillet
 
     r, h, t = size / 2, size / 5, max(size / 8, 2.0)
     plate = Box(3 * size, 3 * size, t, align=(Align.CENTER, Align.CENTER, Align.MAX))
     boss = Cylinder(r, h, align=(Align.CENTER, Align.CENTER, Align.MIN))
     body = plate + boss
-    foot = body.edges().filter_by(lambda e: abs(e.center().Z) < 1e-6 and e.radius > r * 0.99, reverse=False)
-    body = fillet(foot.group_by(Axis.Z)[0], radius=size / 40)
+    # the boss's foot circle: on the plate top (z = 0), within the boss radius of the axis
+    foot = [e for e in body.edges() if abs(e.center().Z) < 1e-6 and abs(e.center().X) < r * 1.01
+            and abs(e.center().Y) < r * 1.01 and e.length < 2 * 3.1416 * r * 1.01]
+    body = fillet(foot, radius=size / 40)
     body = body - Pos(0, 0, -t) * Cylinder(r / 2, h + t, align=(Align.CENTER, Align.CENTER, Align.MIN))
     export_step(body, str(path))
 

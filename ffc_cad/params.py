@@ -75,10 +75,10 @@ class Params:
     """
 
     target_edge_mm: float = 0.5
-    # 40k vertices is about 8,600 mm2 at 0.5 mm, above the generated training features, so their
-    # descriptors are unchanged; it bounds tessellation + description at about 1.5 s (README, Benchmark)
-    max_vertices: int = 40_000
-    max_keypoints: int = 400
+    # 30k vertices is about 6,500 mm2 at 0.5 mm: 96% of the generated training features are smaller
+    # (unchanged); it bounds a feature's identification at about 1.5 s of CPU (docs/benchmarks/size_sweep.md)
+    max_vertices: int = 30_000
+    max_keypoints: int = 300
     vertices_per_keypoint: int = 100
     min_keypoints: int = 10
     min_vertices: int = 100
