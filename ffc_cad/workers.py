@@ -24,11 +24,14 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
+from multiprocessing import spawn as _spawn
+
 from pebble import ProcessExpired, ProcessPool
+from pebble.pool import process as _pebble_process
 
 __all__ = ["FinalError", "JobOutcome", "default_workers", "job_budget_s", "worker_pool", "run_with_fallbacks"]
 
-_DEFAULT_BUDGET_S = 60.0
+_DEFAULT_BUDGET_S = 120.0
 
 
 class FinalError(Exception):
@@ -70,11 +73,33 @@ def default_workers() -> int:
 
 
 def job_budget_s() -> float:
-    """Seconds one job may take over all its attempts: ``FFC_MESH_TIMEOUT`` or 60."""
+    """Seconds one job may take over all its attempts: ``FFC_MESH_TIMEOUT`` or 120."""
     try:
         return max(1.0, float(os.environ.get("FFC_MESH_TIMEOUT", _DEFAULT_BUDGET_S)))
     except ValueError:
         return _DEFAULT_BUDGET_S
+
+
+def _skip_main_in_workers(get_preparation_data: Callable[[str], dict]) -> Callable[[str], dict]:
+    """Spawned pool workers do not re-run the caller's ``__main__``.
+
+    ``spawn`` imports the parent's main module in every child, so a user's script without an
+    ``if __name__ == "__main__"`` guard (the API's examples) would classify again in each worker and
+    fail. Job functions live in importable modules, never in ``__main__``, so workers do not need it.
+    """
+    def prepare(name: str) -> dict:
+        data = get_preparation_data(name)
+        if name == _pebble_process.WORKERS_NAME:
+            data.pop("init_main_from_name", None)
+            data.pop("init_main_from_path", None)
+        return data
+
+    prepare.ffc_skips_main = True  # type: ignore[attr-defined]
+    return prepare
+
+
+if not getattr(_spawn.get_preparation_data, "ffc_skips_main", False):
+    _spawn.get_preparation_data = _skip_main_in_workers(_spawn.get_preparation_data)
 
 
 def _noop() -> None:
@@ -135,12 +160,14 @@ def run_with_fallbacks(
 ) -> list[JobOutcome]:
     """Run ``fn(job, attempt)`` in the pool for every job, falling back along ``attempts``.
 
-    Each attempt of a job gets an equal share of what is left of its budget (a quick failure leaves
-    more to the next attempt); when it runs out, its worker is killed and the next attempt starts.
+    Each attempt of a job gets half of what is left of its budget, the last one all of it (with 4
+    attempts and 120 s: 60, 30, 15, 15 s; a quick failure leaves more to the next attempt); when it
+    runs out, its worker is killed and the next attempt starts.
 
     Args:
         pool: from :func:`worker_pool`.
-        fn: a picklable module-level function; raise :class:`FinalError` to stop a job's chain.
+        fn: a module-level function of an importable module (not ``__main__``); raise
+            :class:`FinalError` to stop a job's chain.
         jobs: picklable job descriptions.
         attempts: picklable attempt names (e.g. meshing strategies), first choice first.
         budget_s: seconds per job over all its attempts (default :func:`job_budget_s`).
@@ -156,8 +183,11 @@ def run_with_fallbacks(
     running: dict[Future, tuple[int, int, float]] = {}
 
     def submit(i: int, a: int) -> None:
-        # pebble's timeout runs from the attempt's start in a worker, so time spent queueing is free
-        timeout = max((budget - outcomes[i].seconds) / (len(attempts) - a), 0.1)
+        # half of what is left, all of it for the last attempt: the first strategy is the one that
+        # almost always works, and on a loaded machine it must not be killed for being slow.
+        # pebble's timeout runs from the attempt's start in a worker, so time spent queueing is free.
+        left = budget - outcomes[i].seconds
+        timeout = max(left if a == len(attempts) - 1 else left / 2, 0.1)
         running[pool.schedule(_timed, args=(fn, jobs[i], attempts[a]), timeout=timeout)] = (i, a, timeout)
 
     for i in range(len(jobs)):

@@ -43,15 +43,15 @@ def test_hung_attempt_is_killed_and_the_next_attempt_runs(tmp_path: Path) -> Non
     with worker_pool(2) as pool:
         out = run_with_fallbacks(pool, hang_unless_fallback, jobs, ["gmsh-hang", "second", "third"], budget_s=6.0)
     wall = time.monotonic() - t0
-    # the hung first attempt of every job got a third of the budget, then the chain went on
+    # the hung first attempt of every job got half of the budget, then the chain went on
     for o in out:
-        assert o.failures[0][0] == "gmsh-hang" and "did not finish within 2.0 s" in o.failures[0][1]
+        assert o.failures[0][0] == "gmsh-hang" and "did not finish within 3.0 s" in o.failures[0][1]
     assert [o.ok for o in out] == [True, True, False, False]
     assert out[0].attempt == "second" and out[1].attempt == "second"
     assert out[2].error == "too small for key points" and len(out[2].failures) == 2  # final: no third try
     assert out[3].error == "cannot mesh with third" and [f[0] for f in out[3].failures] == ["gmsh-hang", "second",
                                                                                            "third"]
-    assert all(o.seconds >= 2.0 for o in out)
+    assert all(o.seconds >= 3.0 for o in out)
     assert wall < 30
     # every worker that ever ran, including the killed ones with gmsh in them, is gone
     pids = [int(p.name) for p in tmp_path.iterdir()]
