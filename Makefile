@@ -48,6 +48,7 @@ samples: setup
 
 bench: setup
 	$(BIN)/python benchmarks/pipeline.py
+	$(BIN)/python benchmarks/size_sweep.py --out docs/benchmarks/size_sweep
 
 clean:
 	rm -rf $(OUT) build .pytest_cache
