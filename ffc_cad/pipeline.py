@@ -17,7 +17,7 @@ from ffc_cad.errors import InputError
 from ffc_cad.featuremap import Feature, FeatureMap, load_feature_map
 from ffc_cad.mesh.surface import SurfaceMesh
 from ffc_cad.params import Params
-from ffc_cad.workers import default_workers, worker_pool
+from ffc_cad.workers import default_workers, shared_pool, worker_pool
 
 __all__ = [
     "MESH_SUFFIXES",
@@ -116,8 +116,9 @@ def describe_features(
         features: the features to describe; their face numbers must exist in the part.
         params: method parameters.
         part: an already loaded :class:`ffc_cad.cad.reader.CadPart`.
-        workers: worker processes (default: ``FFC_WORKERS`` or the CPU count, at most one per feature).
-        pool: a running :func:`ffc_cad.workers.worker_pool` to use instead of starting one.
+        workers: worker processes (default: ``FFC_WORKERS`` or the CPU count), kept for the next call
+            (:func:`ffc_cad.workers.shared_pool`).
+        pool: a running :func:`ffc_cad.workers.worker_pool` to use instead.
         keep_mesh: keep each feature's mesh in the result.
 
     Returns:
@@ -132,9 +133,8 @@ def describe_features(
     if not features:
         return []
     with ExitStack() as stack:
-        if pool is None:  # start the workers first: they import while the part is read
-            n = min(workers or default_workers(), len(features))
-            pool = stack.enter_context(worker_pool(n, initializer=import_worker_modules))
+        if pool is None:  # start (or reuse) the workers first: they import while the part is read
+            pool = stack.enter_context(shared_pool(workers or default_workers(), initializer=import_worker_modules))
         if part is None:
             part = load_part(part_path)
         n_faces = part.n_faces
@@ -226,9 +226,11 @@ def describe_dataset(
     Raises:
         InputError: no feature maps, an unlabelled feature, or any bad part or map.
     """
+    from ffc_cad.featurejobs import import_worker_modules
+
     maps = find_feature_maps(Path(dataset_dir))
     result = DatasetDescriptors([], [], [], [], [])
-    with worker_pool(workers or default_workers()) as pool:
+    with worker_pool(workers or default_workers(), initializer=import_worker_modules) as pool:
         for i, m in enumerate(maps):
             fmap, part = _load_training_map(m)
             name = Path(fmap.part).name

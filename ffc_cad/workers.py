@@ -15,8 +15,10 @@ come back in job order and do not depend on the number of workers.
 
 from __future__ import annotations
 
+import atexit
 import multiprocessing
 import os
+import threading
 import time
 from collections.abc import Callable, Hashable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, wait
@@ -29,7 +31,8 @@ from multiprocessing import spawn as _spawn
 from pebble import ProcessExpired, ProcessPool
 from pebble.pool import process as _pebble_process
 
-__all__ = ["FinalError", "JobOutcome", "default_workers", "job_budget_s", "worker_pool", "run_with_fallbacks"]
+__all__ = ["FinalError", "JobOutcome", "default_workers", "job_budget_s", "worker_pool", "shared_pool",
+           "stop_shared_pool", "run_with_fallbacks"]
 
 _DEFAULT_BUDGET_S = 120.0
 
@@ -136,6 +139,45 @@ def _timed(fn: Callable[[Any, Hashable], Any], job: Any, attempt: Hashable) -> t
     except Exception as exc:  # noqa: BLE001 - reported to the parent, which falls back
         reason = " ".join(str(exc).split()) or exc.__class__.__name__
         raise _AttemptFailed(reason, time.monotonic() - t0, isinstance(exc, FinalError)) from None
+
+
+_SHARED: dict[str, Any] = {"pool": None, "key": None}
+_SHARED_LOCK = threading.Lock()
+
+
+def stop_shared_pool() -> None:
+    """Terminate the workers of :func:`shared_pool` (also run at interpreter exit)."""
+    pool, _SHARED["pool"], _SHARED["key"] = _SHARED["pool"], None, None
+    if pool is not None:
+        pool.stop()
+        pool.join()
+
+
+atexit.register(stop_shared_pool)
+
+
+@contextmanager
+def shared_pool(workers: int | None = None, initializer: Callable[[], None] | None = None) -> Iterator[ProcessPool]:
+    """Like :func:`worker_pool`, but the workers are kept for the next call in this process.
+
+    Spawning a worker and importing OCP, gmsh and scikit-learn costs about a second, so one-part calls
+    (``ffc_cad.classify`` in a loop, evaluation part by part) reuse the same workers. Leaving the block
+    by an exception (``KeyboardInterrupt`` included) kills them; otherwise they wait, idle, until the
+    next call or the end of the interpreter. Not for concurrent use from several threads.
+    """
+    key = (max(1, workers or default_workers()), initializer)
+    with _SHARED_LOCK:
+        if _SHARED["key"] != key:
+            stop_shared_pool()
+            pool = ProcessPool(max_workers=key[0], initializer=initializer,
+                               context=multiprocessing.get_context("spawn"))
+            pool.schedule(_noop)
+            _SHARED["pool"], _SHARED["key"] = pool, key
+    try:
+        yield _SHARED["pool"]
+    except BaseException:
+        stop_shared_pool()
+        raise
 
 
 def _reason(exc: BaseException, timeout: float) -> tuple[str, float, bool]:

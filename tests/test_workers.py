@@ -102,3 +102,30 @@ def test_ctrl_c_leaves_no_worker_and_no_gmsh(tmp_path: Path) -> None:
         if proc.poll() is None:
             proc.kill()
     assert wait_dead(pids) == []
+
+
+CLASSIFY_TWICE = textwrap.dedent("""
+    import glob
+    import ffc_cad
+
+    for _ in range(2):  # the second call reuses the workers of the first
+        report = ffc_cad.classify({part!r}, {fmap!r})
+    kids = set()
+    for f in glob.glob("/proc/self/task/*/children"):
+        kids |= {{int(p) for p in open(f).read().split()}}
+    print("LABELS", sorted(report.labels().values()))
+    print("KIDS", " ".join(map(str, sorted(kids))))
+""")
+
+
+def test_shared_workers_are_reused_and_gone_when_the_script_ends(tmp_path: Path, samples_dir: Path) -> None:
+    script = tmp_path / "classify.py"  # no __main__ guard, as in the API examples
+    script.write_text(CLASSIFY_TWICE.format(part=str(samples_dir / "lever.step"),
+                                            fmap=str(samples_dir / "lever.features.json")))
+    res = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=600,
+                         env=dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path), FFC_WORKERS="2"))
+    assert res.returncode == 0, res.stderr
+    lines = dict(ln.split(" ", 1) for ln in res.stdout.splitlines() if ln.startswith(("LABELS", "KIDS")))
+    kids = [int(p) for p in lines["KIDS"].split()]
+    assert len(kids) >= 2  # the two workers (and multiprocessing's resource tracker), still there
+    assert wait_dead(kids) == []
