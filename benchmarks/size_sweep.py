@@ -1,7 +1,8 @@
 """Benchmark: cost per feature against feature size (not a test).
 
-1. Size sweep: the same boss family (a hollow, filleted boss on a plate) and rib family (a filleted
-   rib on a plate) at 20, 60, 150 and 300 mm across, built with build123d.
+1. Size sweep: the same boss family (a hollow, filleted boss on a plate), rib family (a filleted rib
+   on a plate) and flange family (the boss with a ring of 20 chamfered holes: about 65 faces) at 20,
+   60, 150 and 300 mm across, built with build123d.
 2. Real parts: every feature of the maps in benchmarks/holdout/realparts/ and benchmarks/realparts/
    whose STEP is in ../shared/realparts (skipped when absent); the slowest feature of each part.
 
@@ -44,6 +45,24 @@ def boss_part(size: float, path: Path) -> None:
             and abs(e.center().Y) < r * 1.01 and e.length < 2 * 3.1416 * r * 1.01]
     body = fillet(foot, radius=size / 40)
     body = body - Pos(0, 0, -t) * Cylinder(r / 2, h + t, align=(Align.CENTER, Align.CENTER, Align.MIN))
+    export_step(body, str(path))
+
+
+def flange_part(size: float, path: Path) -> None:
+    """:func:`boss_part` with a ring of 20 chamfered blind holes in its top: about 65 faces."""
+    import math
+
+    from build123d import Align, Cylinder, Pos, chamfer, export_step, import_step
+
+    boss_part(size, path)
+    body = import_step(str(path))
+    r, h, hole = size / 2, size / 5, size / 40
+    for k in range(20):
+        a = 2 * math.pi * k / 20
+        body = body - Pos(0.75 * r * math.cos(a), 0.75 * r * math.sin(a), h - h / 2) * Cylinder(
+            hole, h / 2, align=(Align.CENTER, Align.CENTER, Align.MIN))
+    rims = [e for e in body.edges() if abs(e.center().Z - h) < 1e-6 and e.length < 2 * math.pi * hole * 1.01]
+    body = chamfer(rims, length=hole / 3)
     export_step(body, str(path))
 
 
@@ -106,7 +125,7 @@ def median_run(step: Path, faces: list[int], clf, params, repeat: int) -> dict:
 
 def sweep(clf, params, repeat: int, tmp: Path) -> list[dict]:
     rows = []
-    for family, build in (("boss", boss_part), ("rib", rib_part)):
+    for family, build in (("boss", boss_part), ("rib", rib_part), ("flange", flange_part)):
         for size in SIZES_MM:
             step = tmp / f"{family}_{size}.step"
             build(size, step)
