@@ -202,9 +202,9 @@ def run_with_fallbacks(
 ) -> list[JobOutcome]:
     """Run ``fn(job, attempt)`` in the pool for every job, falling back along ``attempts``.
 
-    Each attempt of a job gets half of what is left of its budget, the last one all of it (with 4
-    attempts and 120 s: 60, 30, 15, 15 s; a quick failure leaves more to the next attempt); when it
-    runs out, its worker is killed and the next attempt starts.
+    Each attempt of a job gets an equal share of what is left of its budget (4 attempts, 120 s: 30 s
+    each; a quick failure leaves more to the next ones); when it runs out, its worker is killed and
+    the next attempt starts.
 
     Args:
         pool: from :func:`worker_pool`.
@@ -225,11 +225,10 @@ def run_with_fallbacks(
     running: dict[Future, tuple[int, int, float]] = {}
 
     def submit(i: int, a: int) -> None:
-        # half of what is left, all of it for the last attempt: the first strategy is the one that
-        # almost always works, and on a loaded machine it must not be killed for being slow.
-        # pebble's timeout runs from the attempt's start in a worker, so time spent queueing is free.
-        left = budget - outcomes[i].seconds
-        timeout = max(left if a == len(attempts) - 1 else left / 2, 0.1)
+        # an equal share of what is left: the last fallback (BRepMesh + remeshing, slow but sure) must
+        # keep a real share. pebble's timeout runs from the attempt's start in a worker, so time spent
+        # queueing for a worker is free.
+        timeout = max((budget - outcomes[i].seconds) / (len(attempts) - a), 0.1)
         running[pool.schedule(_timed, args=(fn, jobs[i], attempts[a]), timeout=timeout)] = (i, a, timeout)
 
     for i in range(len(jobs)):

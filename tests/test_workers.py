@@ -43,15 +43,15 @@ def test_hung_attempt_is_killed_and_the_next_attempt_runs(tmp_path: Path) -> Non
     with worker_pool(2) as pool:
         out = run_with_fallbacks(pool, hang_unless_fallback, jobs, ["gmsh-hang", "second", "third"], budget_s=6.0)
     wall = time.monotonic() - t0
-    # the hung first attempt of every job got half of the budget, then the chain went on
+    # the hung first attempt of every job got a third of the budget, then the chain went on
     for o in out:
-        assert o.failures[0][0] == "gmsh-hang" and "did not finish within 3.0 s" in o.failures[0][1]
+        assert o.failures[0][0] == "gmsh-hang" and "did not finish within 2.0 s" in o.failures[0][1]
     assert [o.ok for o in out] == [True, True, False, False]
     assert out[0].attempt == "second" and out[1].attempt == "second"
     assert out[2].error == "too small for key points" and len(out[2].failures) == 2  # final: no third try
     assert out[3].error == "cannot mesh with third" and [f[0] for f in out[3].failures] == ["gmsh-hang", "second",
                                                                                            "third"]
-    assert all(o.seconds >= 3.0 for o in out)
+    assert all(o.seconds >= 2.0 for o in out)
     assert wall < 30
     # every worker that ever ran, including the killed ones with gmsh in them, is gone
     pids = [int(p.name) for p in tmp_path.iterdir()]
@@ -129,3 +129,63 @@ def test_shared_workers_are_reused_and_gone_when_the_script_ends(tmp_path: Path,
     kids = [int(p) for p in lines["KIDS"].split()]
     assert len(kids) >= 2  # the two workers (and multiprocessing's resource tracker), still there
     assert wait_dead(kids) == []
+
+
+def _worker_children() -> set[int]:
+    """Spawned worker processes of this process (not multiprocessing's resource tracker)."""
+    kids: set[int] = set()
+    for f in Path("/proc/self/task").glob("*/children"):
+        for pid in map(int, f.read_text().split()):
+            try:
+                if b"spawn_main" in Path(f"/proc/{pid}/cmdline").read_bytes():
+                    kids.add(pid)
+            except FileNotFoundError:
+                pass
+    return kids
+
+
+def test_real_gmsh_loop_is_killed_and_brepmesh_takes_over(tmp_path: Path) -> None:
+    """tests/data/gmsh_loop_bump.brep: a generated B-spline bump on which gmsh 4.15 never returns."""
+    import shutil
+    import threading
+
+    import numpy as np
+
+    from ffc_cad.featurejobs import FeatureJob, import_worker_modules, run_feature_job
+    from ffc_cad.params import Params
+
+    brep = tmp_path / "bump.brep"
+    shutil.copy(Path(__file__).parent / "data" / "gmsh_loop_bump.brep", brep)
+    job = FeatureJob(str(brep), (21,), 534.58, 0.5, Params().to_dict(), "bump")
+    seen: set[int] = set()
+    stop = threading.Event()
+
+    def watch() -> None:
+        while not stop.is_set():
+            seen.update(_worker_children())
+            time.sleep(0.2)
+
+    watcher = threading.Thread(target=watch, daemon=True)
+    watcher.start()
+    try:
+        with worker_pool(1, initializer=import_worker_modules) as pool:
+            (out,) = run_with_fallbacks(pool, run_feature_job, [job], ["gmsh-frontal-delaunay", "occt-brepmesh"],
+                                        budget_s=60)
+    finally:
+        stop.set()
+        watcher.join()
+    if out.attempt == "gmsh-frontal-delaunay":
+        import gmsh
+
+        pytest.skip(f"gmsh {gmsh.__version__} meshes this bump; the stand-in tests cover the timeout path")
+    assert out.ok, out.failures
+    assert out.attempt == "occt-brepmesh"
+    assert out.failures == [("gmsh-frontal-delaunay", "did not finish within 30.0 s")]
+    mesh = out.value.mesh
+    p = mesh.vertices[mesh.triangles]
+    area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
+    assert area == pytest.approx(534.58, rel=0.02)
+    assert 0.35 < mesh.edge_stats()["mean"] < 0.65
+    assert len(out.value.descriptor.keypoints) >= 10
+    assert len(seen) >= 2  # the worker killed with gmsh inside, and its successor
+    assert wait_dead(sorted(seen)) == []
