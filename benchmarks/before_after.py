@@ -75,8 +75,18 @@ def main() -> int:
         with tempfile.TemporaryDirectory(prefix="ffc-before-after-") as tmp:
             res["before"] = score(a.before, sets, Path(tmp), a.rows)
             res["after"] = score(a.after, sets, Path(tmp), a.rows)
-    res["change"] = {s: {"accuracy": None if res["before"]["sets"][s]["accuracy"] is None else round(
-        res["after"]["sets"][s]["accuracy"] - res["before"]["sets"][s]["accuracy"], 4)} for s in sets}
+    res["change"] = {}
+    for s in sets:
+        rows = [{(Path(r["map"]).name, r["id"]): r for r in json.loads(
+            (a.rows / f"{rev}-{s.replace('/', '_')}.json").read_text())["rows"]} for rev in (a.before, a.after)]
+        both = set(rows[0]) & set(rows[1])
+        acc = [res[k]["sets"][s]["accuracy"] for k in ("before", "after")]
+        res["change"][s] = {
+            "accuracy": None if None in acc else round(acc[1] - acc[0], 4),
+            "features_in_both": len(both),
+            "predictions_changed": sorted(f"{m}#{i}" for m, i in both if rows[0][m, i]["pred"] != rows[1][m, i]["pred"]),
+            "votes_changed": sorted(f"{m}#{i}" for m, i in both if rows[0][m, i]["votes"] != rows[1][m, i]["votes"]),
+        }
     a.out.parent.mkdir(parents=True, exist_ok=True)
     a.out.write_text(json.dumps(res, indent=1) + "\n")
     print(f"wrote {a.out}")
