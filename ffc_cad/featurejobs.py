@@ -97,7 +97,7 @@ def run_feature_job(job: FeatureJob, strategy: Any) -> FeatureResultData:
 
 
 def feature_jobs(part: Any, features: Sequence[Feature], params: Params, folder: Path, where: str,
-                 keep_mesh: bool = True) -> list[FeatureJob]:
+                 keep_mesh: bool = True, prefix: str = "") -> list[FeatureJob]:
     """Write each feature's faces into ``folder`` and size its mesh.
 
     Args:
@@ -107,6 +107,7 @@ def feature_jobs(part: Any, features: Sequence[Feature], params: Params, folder:
         folder: where the BREP files go (the caller removes it).
         where: the part's name for messages.
         keep_mesh: see :class:`FeatureJob`.
+        prefix: of the BREP file names (several parts in one folder).
     """
     from ffc_cad.cad.tessellate import check_target, face_area, write_faces_brep
     from ffc_cad.mesh.sizing import edge_length_for
@@ -117,7 +118,7 @@ def feature_jobs(part: Any, features: Sequence[Feature], params: Params, folder:
         numbers = tuple(sorted({int(n) for n in feat.faces}))
         faces = [part.face(n) for n in numbers]
         area = float(sum(face_area(f) for f in faces))
-        brep = write_faces_brep(faces, Path(folder) / f"feature{i}.brep")
+        brep = write_faces_brep(faces, Path(folder) / f"{prefix}feature{i}.brep")
         jobs.append(FeatureJob(str(brep), numbers, area, edge_length_for(area, params), params.to_dict(),
                                f"{where}: feature {feat.id!r}", keep_mesh))
     return jobs

@@ -128,7 +128,7 @@ def describe_features(
         InputError: unreadable part or unknown faces (nothing is meshed then).
     """
     from ffc_cad.cad.reader import load_part
-    from ffc_cad.featurejobs import feature_jobs, import_worker_modules, run_feature_jobs, temporary_folder
+    from ffc_cad.featurejobs import import_worker_modules, run_feature_jobs, temporary_folder
 
     if not features:
         return []
@@ -137,16 +137,28 @@ def describe_features(
             pool = stack.enter_context(shared_pool(workers or default_workers(), initializer=import_worker_modules))
         if part is None:
             part = load_part(part_path)
-        n_faces = part.n_faces
-        for feat in features:
-            bad = [n for n in feat.faces if n > n_faces]
-            if bad:
-                raise InputError(
-                    f"feature {feat.id!r} names Face{bad[0]}, but the part has only {n_faces} faces", part_path
-                )
         folder = Path(stack.enter_context(temporary_folder()))
-        jobs = feature_jobs(part, features, params, folder, str(part_path), keep_mesh=keep_mesh)
+        jobs = _prepare(part_path, part, features, params, folder, "", keep_mesh)
         outcomes = run_feature_jobs(pool, jobs)
+    return _described(features, jobs, outcomes)
+
+
+def _prepare(part_path: Path, part: object, features: Sequence[Feature], params: Params, folder: Path,
+             prefix: str, keep_mesh: bool) -> list:
+    """Check the features' faces against the part and write their jobs (see :mod:`ffc_cad.featurejobs`)."""
+    from ffc_cad.featurejobs import feature_jobs
+
+    n_faces = part.n_faces  # type: ignore[attr-defined]
+    for feat in features:
+        bad = [n for n in feat.faces if n > n_faces]
+        if bad:
+            raise InputError(
+                f"feature {feat.id!r} names Face{bad[0]}, but the part has only {n_faces} faces", part_path
+            )
+    return feature_jobs(part, features, params, folder, str(part_path), keep_mesh=keep_mesh, prefix=prefix)
+
+
+def _described(features: Sequence[Feature], jobs: Sequence, outcomes: Sequence) -> list[DescribedFeature]:
     out = []
     for feat, job, res in zip(features, jobs, outcomes):
         info = {"strategy": res.attempt, "edge_mm": job.edge_mm, "area_mm2": job.area_mm2,
@@ -226,27 +238,45 @@ def describe_dataset(
     Raises:
         InputError: no feature maps, an unlabelled feature, or any bad part or map.
     """
-    from ffc_cad.featurejobs import import_worker_modules
+    from ffc_cad.featurejobs import import_worker_modules, run_feature_jobs, temporary_folder
 
     maps = find_feature_maps(Path(dataset_dir))
     result = DatasetDescriptors([], [], [], [], [])
-    with worker_pool(workers or default_workers(), initializer=import_worker_modules) as pool:
+    with worker_pool(workers or default_workers(), initializer=import_worker_modules) as pool, \
+            temporary_folder() as tmp:
+        # every map and part is checked before anything is meshed; then the features of all parts
+        # share the workers (no worker waits for the last feature of a part)
+        parts, jobs, owner = [], [], []
         for i, m in enumerate(maps):
             fmap, part = _load_training_map(m)
-            name = Path(fmap.part).name
-            for d in describe_features(fmap.part_path(), fmap.features, params, part=part, pool=pool,
-                                       keep_mesh=False):
-                fid = f"{name}#{d.feature.id}"
-                if d.error is not None:
-                    result.skipped.append((fid, d.error))
-                    continue
-                result.descriptors.append(d.descriptor)
-                result.labels.append(d.feature.label)  # type: ignore[arg-type]
-                result.ids.append(fid)
-                result.n_vertices.append(d.n_vertices)
-                result.timings.append(d.timings)
-            if progress is not None:
-                progress(i + 1, len(maps), m.name)
+            parts.append(fmap)
+            jobs += _prepare(fmap.part_path(), part, fmap.features, params, Path(tmp), f"p{i}-", False)
+            owner += [i] * len(fmap.features)
+        left = [len(f.features) for f in parts]
+        done = [0]
+
+        def tick(j: int, _outcome: object) -> None:
+            left[owner[j]] -= 1
+            if left[owner[j]] == 0 and progress is not None:
+                done[0] += 1
+                progress(done[0], len(maps), maps[owner[j]].name)
+
+        outcomes = run_feature_jobs(pool, jobs, on_done=tick)
+    start = 0
+    for fmap in parts:
+        n = len(fmap.features)
+        name = Path(fmap.part).name
+        for d in _described(fmap.features, jobs[start:start + n], outcomes[start:start + n]):
+            fid = f"{name}#{d.feature.id}"
+            if d.error is not None:
+                result.skipped.append((fid, d.error))
+                continue
+            result.descriptors.append(d.descriptor)
+            result.labels.append(d.feature.label)  # type: ignore[arg-type]
+            result.ids.append(fid)
+            result.n_vertices.append(d.n_vertices)
+            result.timings.append(d.timings)
+        start += n
     return result
 
 

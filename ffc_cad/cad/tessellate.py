@@ -312,8 +312,8 @@ def mesh_brep(brep: Path, numbers: list[int], target_edge_mm: float, strategy: M
     algorithm = _GMSH_ALGORITHM[strategy]
     with _GMSH_LOCK:
         if strategy is MeshStrategy.PER_FACE:
-            xyz, per_face = _mesh_face_by_face(Path(brep).parent, numbers, faces, target_edge_mm, where,
-                                               algorithm)
+            with tempfile.TemporaryDirectory(prefix="ffc-faces-") as tmp:  # jobs may share brep's folder
+                xyz, per_face = _mesh_face_by_face(Path(tmp), numbers, faces, target_edge_mm, where, algorithm)
         else:
             xyz, per_face = _mesh_with_gmsh(Path(brep), numbers, faces, target_edge_mm, where, algorithm)
     by_number = dict(zip(numbers, faces))
