@@ -10,7 +10,7 @@ from ffc_cad.fileio import check_writable
 
 __all__ = ["add_mesh_parser", "cmd_mesh", "CHECK_FAILED", "print_mesh_result"]
 
-CHECK_FAILED = 3  #: exit code of ``ffc mesh --check`` when a rule is violated (the mesh is still written)
+CHECK_FAILED = ExitCode.RULE_NOT_MET  #: ``ffc mesh --check``: a rule is violated (the mesh is still written)
 
 
 def _check_out(out: Path, value: str | None) -> Path:

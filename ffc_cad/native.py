@@ -37,6 +37,8 @@ def face_labels(report: ClassificationReport) -> dict[int, tuple[str, RGB]]:
     """
     out: dict[int, tuple[str, RGB]] = {}
     for res in report.features:
+        if res.label is None:  # a feature that could not be classified stays unnamed and uncoloured
+            continue
         for name in res.faces:
             out[parse_face_name(name)] = (face_name_for(res.label, res.id), colour_for(res.label))
     return dict(sorted(out.items()))

@@ -54,6 +54,12 @@ class Params:
 
     Attributes:
         target_edge_mm: target edge length of the dense tessellation (paper: mean edge < 1 mm).
+        max_vertices: cap on a feature mesh's vertex count: a feature whose surface would need more at
+            ``target_edge_mm`` is meshed with the longer edge that gives about this many
+            (:func:`ffc_cad.mesh.sizing.edge_length_for`), so cost stops growing with feature size.
+            Vertex normals are exact surface normals, so the coarser mesh samples the same PFH pair
+            distribution; BoF and TH are normalised histograms.
+        max_keypoints: cap on N_f (the ``vertices_per_keypoint`` rule, then this bound).
         vertices_per_keypoint: N_v / N_f; the paper's N_f = N_v / 100.
         min_keypoints: a feature gets at least this many key points, however small.
         min_vertices: a feature mesh with fewer vertices is rejected as too small for key points.
@@ -85,6 +91,10 @@ class Params:
     """
 
     target_edge_mm: float = 0.5
+    # 30k vertices is about 6,500 mm2 at 0.5 mm: 96% of the generated training features are smaller
+    # (unchanged); it bounds a feature's identification at about 1.5 s of CPU (docs/benchmarks/size_sweep.md)
+    max_vertices: int = 30_000
+    max_keypoints: int = 300
     vertices_per_keypoint: int = 100
     min_keypoints: int = 10
     min_vertices: int = 100

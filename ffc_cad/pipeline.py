@@ -7,10 +7,8 @@ works on descriptors only.
 
 from __future__ import annotations
 
-import multiprocessing
-import os
 import time
-from concurrent.futures import ProcessPoolExecutor
+from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Sequence
@@ -19,6 +17,7 @@ from ffc_cad.errors import InputError
 from ffc_cad.featuremap import Feature, load_feature_map
 from ffc_cad.mesh.surface import SurfaceMesh
 from ffc_cad.params import Params
+from ffc_cad.workers import default_workers, shared_pool, worker_pool
 
 __all__ = [
     "MESH_SUFFIXES",
@@ -26,9 +25,10 @@ __all__ = [
     "DatasetDescriptors",
     "describe_mesh",
     "describe_part_features",
+    "describe_features",
     "describe_dataset",
     "LabelledPart",
-    "describe_labelled_map",
+    "describe_labelled_maps",
     "find_feature_maps",
 ]
 
@@ -39,19 +39,33 @@ Progress = Callable[[int, int, str], None]
 
 @dataclass
 class DescribedFeature:
-    """One feature after tessellation and description.
+    """One feature after tessellation and description (or the reason it could not be described).
 
     Attributes:
         feature: the feature as given in the map (for mesh input: id ``"mesh"``, no faces).
-        mesh: its dense triangle mesh.
-        descriptor: key points, PFHs and thickness histogram.
+        mesh: its dense triangle mesh (None when failed, or when not kept for a training set).
+        descriptor: key points, PFHs and thickness histogram (None when failed).
         timings: seconds per stage: ``tessellate``, ``keypoints``, ``pfh``, ``th``.
+        error: why the feature could not be meshed or described (None: it was).
+        n_vertices: the mesh's vertex count.
+        edge_stats: the mesh's edge statistics (mm).
+        mesh_info: ``strategy`` (the meshing that worked), ``edge_mm`` (the size asked for),
+            ``area_mm2`` and ``failed`` (``[strategy, reason]`` of strategies that did not work).
     """
 
     feature: Feature
-    mesh: SurfaceMesh
-    descriptor: object  # ffc_cad.descriptors.FeatureDescriptor
+    mesh: SurfaceMesh | None
+    descriptor: object | None  # ffc_cad.descriptors.FeatureDescriptor
     timings: dict[str, float] = field(default_factory=dict)
+    error: str | None = None
+    n_vertices: int = 0
+    edge_stats: dict[str, float] = field(default_factory=dict)
+    mesh_info: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.mesh is not None and not self.n_vertices:
+            self.n_vertices = self.mesh.n_vertices
+            self.edge_stats = self.mesh.edge_stats()
 
 
 def describe_mesh(mesh: SurfaceMesh, params: Params, where: str) -> tuple[object, dict[str, float]]:
@@ -66,40 +80,97 @@ def describe_mesh(mesh: SurfaceMesh, params: Params, where: str) -> tuple[object
 
 
 def describe_part_features(
-    part_path: Path, features: Sequence[Feature], params: Params, part: object | None = None
+    part_path: Path, features: Sequence[Feature], params: Params, part: object | None = None,
+    workers: int | None = None,
 ) -> list[DescribedFeature]:
-    """Tessellate and describe each feature of a STEP/BREP part.
+    """Tessellate and describe each feature of a STEP/BREP part; any failed feature is an error.
+
+    Like :func:`describe_features`, but the first feature that could not be described raises.
+
+    Raises:
+        InputError: unreadable part, unknown faces, a feature that cannot be meshed or is too small
+            for key points.
+    """
+    out = describe_features(part_path, features, params, part=part, workers=workers)
+    for d in out:
+        if d.error is not None:
+            raise InputError(d.error)
+    return out
+
+
+def describe_features(
+    part_path: Path,
+    features: Sequence[Feature],
+    params: Params,
+    part: object | None = None,
+    workers: int | None = None,
+    pool: object | None = None,
+    keep_mesh: bool = True,
+) -> list[DescribedFeature]:
+    """Tessellate and describe the features of a STEP/BREP part, in parallel worker processes.
+
+    Each feature is meshed along the fallback chain within its time budget
+    (:mod:`ffc_cad.featurejobs`); one that still fails comes back with ``error`` set, and the others
+    are described as usual.
 
     Args:
         part_path: the part file (used for error messages and to load it when ``part`` is None).
         features: the features to describe; their face numbers must exist in the part.
         params: method parameters.
         part: an already loaded :class:`ffc_cad.cad.reader.CadPart`.
+        workers: worker processes (default: ``FFC_WORKERS`` or the CPU count), kept for the next call
+            (:func:`ffc_cad.workers.shared_pool`).
+        pool: a running :func:`ffc_cad.workers.worker_pool` to use instead.
+        keep_mesh: keep each feature's mesh in the result.
 
     Returns:
         One :class:`DescribedFeature` per feature, in order.
 
     Raises:
-        InputError: unreadable part, unknown faces, a feature too small for key points.
+        InputError: unreadable part or unknown faces (nothing is meshed then).
     """
     from ffc_cad.cad.reader import load_part
-    from ffc_cad.cad.tessellate import tessellate_faces
+    from ffc_cad.featurejobs import import_worker_modules, run_feature_jobs, temporary_folder
 
-    if part is None:
-        part = load_part(part_path)
-    n_faces = part.n_faces
-    out: list[DescribedFeature] = []
+    if not features:
+        return []
+    with ExitStack() as stack:
+        if pool is None:  # start (or reuse) the workers first: they import while the part is read
+            pool = stack.enter_context(shared_pool(workers or default_workers(), initializer=import_worker_modules))
+        if part is None:
+            part = load_part(part_path)
+        folder = Path(stack.enter_context(temporary_folder()))
+        jobs = _prepare(part_path, part, features, params, folder, "", keep_mesh)
+        outcomes = run_feature_jobs(pool, jobs)
+    return _described(features, jobs, outcomes)
+
+
+def _prepare(part_path: Path, part: object, features: Sequence[Feature], params: Params, folder: Path,
+             prefix: str, keep_mesh: bool) -> list:
+    """Check the features' faces against the part and write their jobs (see :mod:`ffc_cad.featurejobs`)."""
+    from ffc_cad.featurejobs import feature_jobs
+
+    n_faces = part.n_faces  # type: ignore[attr-defined]
     for feat in features:
         bad = [n for n in feat.faces if n > n_faces]
         if bad:
             raise InputError(
                 f"feature {feat.id!r} names Face{bad[0]}, but the part has only {n_faces} faces", part_path
             )
-        t0 = time.perf_counter()
-        mesh = tessellate_faces(part, list(feat.faces), target_edge_mm=params.target_edge_mm)
-        t_tess = time.perf_counter() - t0
-        desc, timings = describe_mesh(mesh, params, f"{part_path}: feature {feat.id!r}")
-        out.append(DescribedFeature(feat, mesh, desc, {"tessellate": t_tess, **timings}))
+    return feature_jobs(part, features, params, folder, str(part_path), keep_mesh=keep_mesh, prefix=prefix)
+
+
+def _described(features: Sequence[Feature], jobs: Sequence, outcomes: Sequence) -> list[DescribedFeature]:
+    out = []
+    for feat, job, res in zip(features, jobs, outcomes):
+        info = {"strategy": res.attempt, "edge_mm": job.edge_mm, "area_mm2": job.area_mm2,
+                "failed": [list(f) for f in res.failures]}
+        if res.ok:
+            v = res.value
+            out.append(DescribedFeature(feat, v.mesh, v.descriptor, v.timings, None, v.n_vertices,
+                                        v.edge_stats, info))
+        else:
+            out.append(DescribedFeature(feat, None, None, {"tessellate": res.seconds}, res.error, mesh_info=info))
     return out
 
 
@@ -154,22 +225,7 @@ class LabelledPart:
         return [f"{self.part}#{d.feature.id}" for d in self.described]
 
 
-def describe_labelled_map(map_path: str | Path, params: Params) -> LabelledPart:
-    """Tessellate and describe every feature of one labelled feature map: the training data loader.
-
-    A bad map (unlabelled feature, unknown or duplicate face) is an error; a feature that cannot be
-    meshed or is too small is left out and reported, so that one such feature does not sink a set.
-
-    Args:
-        map_path: the ``PART.features.json``.
-        params: method parameters.
-
-    Returns:
-        The :class:`LabelledPart`.
-
-    Raises:
-        InputError: unreadable map or part, an unlabelled feature, a face reference the part does not have.
-    """
+def _load_training_map(map_path: Path) -> tuple[object, object]:
     from ffc_cad.cad.reader import load_part
 
     fmap = load_feature_map(map_path)
@@ -178,38 +234,74 @@ def describe_labelled_map(map_path: str | Path, params: Params) -> LabelledPart:
         raise InputError(f"feature {unlabelled[0]!r} has no label (training data must be labelled)", map_path)
     part = load_part(fmap.part_path())
     fmap.validate_faces(part.n_faces)  # a bad map is an error; only unmeshable features are skipped below
-    described: list[DescribedFeature] = []
-    skipped: list[tuple[str, str]] = []
-    for feat in fmap.features:
-        try:
-            described += describe_part_features(fmap.part_path(), [feat], params, part=part)
-        except InputError as exc:
-            skipped.append((f"{Path(fmap.part).name}#{feat.id}", str(exc)))
-    return LabelledPart(Path(fmap.part).name, described, skipped)
+    return fmap, part
 
 
-def _describe_map(args: tuple[str, dict]) -> tuple[list[object], list[str], list[str], list[int], list[dict], list]:
-    map_path, params_dict = args
-    lp = describe_labelled_map(map_path, Params.from_dict(params_dict))
-    return (
-        [d.descriptor for d in lp.described],
-        [d.feature.label for d in lp.described],  # type: ignore[misc]
-        lp.ids,
-        [d.mesh.n_vertices for d in lp.described],
-        [d.timings for d in lp.described],
-        lp.skipped,
-    )
+def describe_labelled_maps(
+    map_paths: Sequence[str | Path],
+    params: Params,
+    progress: Progress | None = None,
+    workers: int | None = None,
+    keep_mesh: bool = False,
+) -> list[LabelledPart]:
+    """Tessellate and describe every feature of labelled feature maps: the one training-data loader.
 
+    Used by ``ffc train`` (:func:`describe_dataset`) and ``ffc evaluate``. Every map and part is read
+    and checked first (a bad map, an unlabelled feature, an unknown or duplicate face is an error);
+    then all features go through one pool of worker processes (each has its own gmsh), so no worker
+    waits for the last feature of a part; the result does not depend on the number of workers. A
+    feature that cannot be meshed or is too small is left out and reported, so that one such feature
+    does not sink a set.
 
-def default_workers() -> int:
-    """Worker processes for dataset description: ``FFC_WORKERS`` or the CPU count."""
-    env = os.environ.get("FFC_WORKERS")
-    if env:
-        try:
-            return max(1, int(env))
-        except ValueError:
-            pass
-    return max(1, os.cpu_count() or 1)
+    Args:
+        map_paths: the ``PART.features.json`` files.
+        params: method parameters.
+        progress: called as ``progress(done, total, name)`` after each part.
+        workers: worker processes (default :func:`ffc_cad.workers.default_workers`).
+        keep_mesh: keep each feature's mesh (evaluation plots need them; training does not).
+
+    Returns:
+        One :class:`LabelledPart` per map, in order.
+
+    Raises:
+        InputError: unreadable map or part, an unlabelled feature, a face reference the part does not have.
+    """
+    from ffc_cad.featurejobs import import_worker_modules, run_feature_jobs, temporary_folder
+
+    maps = [Path(m) for m in map_paths]
+    if not maps:
+        return []
+    with worker_pool(workers or default_workers(), initializer=import_worker_modules) as pool, \
+            temporary_folder() as tmp:
+        fmaps, jobs, owner = [], [], []
+        for i, m in enumerate(maps):
+            fmap, part = _load_training_map(m)
+            fmaps.append(fmap)
+            jobs += _prepare(fmap.part_path(), part, fmap.features, params, Path(tmp), f"p{i}-", keep_mesh)
+            owner += [i] * len(fmap.features)
+        left = [len(f.features) for f in fmaps]
+        done = [0]
+
+        def tick(j: int, _outcome: object) -> None:
+            left[owner[j]] -= 1
+            if left[owner[j]] == 0 and progress is not None:
+                done[0] += 1
+                progress(done[0], len(maps), maps[owner[j]].name)
+
+        outcomes = run_feature_jobs(pool, jobs, on_done=tick)
+    out, start = [], 0
+    for fmap in fmaps:
+        n = len(fmap.features)
+        name = Path(fmap.part).name
+        described, skipped = [], []
+        for d in _described(fmap.features, jobs[start:start + n], outcomes[start:start + n]):
+            if d.error is not None:
+                skipped.append((f"{name}#{d.feature.id}", d.error))
+            else:
+                described.append(d)
+        out.append(LabelledPart(name, described, skipped))
+        start += n
+    return out
 
 
 def describe_dataset(
@@ -218,43 +310,25 @@ def describe_dataset(
     progress: Progress | None = None,
     workers: int | None = None,
 ) -> DatasetDescriptors:
-    """Tessellate and describe every labelled feature of a dataset folder.
+    """Tessellate and describe every labelled feature of a dataset folder (:func:`describe_labelled_maps`).
 
-    The folder holds ``PART.step`` + ``PART.features.json`` pairs. Parts are processed in parallel
-    worker processes (each has its own gmsh); the result does not depend on the number of workers.
+    The folder holds ``PART.step`` + ``PART.features.json`` pairs.
 
     Args:
         dataset_dir: the folder.
         params: method parameters.
         progress: called as ``progress(done, total, name)`` after each part.
-        workers: worker processes (default :func:`default_workers`).
+        workers: worker processes (default :func:`ffc_cad.workers.default_workers`).
 
     Raises:
         InputError: no feature maps, an unlabelled feature, or any bad part or map.
     """
-    maps = find_feature_maps(Path(dataset_dir))
-    jobs = [(str(m), params.to_dict()) for m in maps]
-    n_workers = min(workers or default_workers(), len(jobs))
     result = DatasetDescriptors([], [], [], [], [])
-
-    def _collect(i: int, res: tuple) -> None:
-        d, lab, ids, nv, tm, sk = res
-        result.skipped += sk
-        result.descriptors += d
-        result.labels += lab
-        result.ids += ids
-        result.n_vertices += nv
-        result.timings += tm
-        if progress is not None:
-            progress(i + 1, len(jobs), maps[i].name)
-
-    if n_workers <= 1:
-        for i, job in enumerate(jobs):
-            _collect(i, _describe_map(job))
-    else:
-        # spawn, not fork: OCCT and gmsh keep global state that must not be shared with a child
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=n_workers, mp_context=ctx) as pool:
-            for i, res in enumerate(pool.map(_describe_map, jobs)):
-                _collect(i, res)
+    for lp in describe_labelled_maps(find_feature_maps(Path(dataset_dir)), params, progress, workers):
+        result.skipped += lp.skipped
+        result.descriptors += [d.descriptor for d in lp.described]
+        result.labels += [d.feature.label for d in lp.described]  # type: ignore[misc]
+        result.ids += lp.ids
+        result.n_vertices += [d.n_vertices for d in lp.described]
+        result.timings += [d.timings for d in lp.described]
     return result

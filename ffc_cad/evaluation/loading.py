@@ -43,7 +43,7 @@ def load_eval_data(dataset_dir: str | Path, params: Params, tick: Tick | None = 
         tick: called once per part.
         cache_dir: optional on-disk cache (see :mod:`ffc_cad.evaluation.cache`).
         workers: processes describing the parts not in the cache (default
-            :func:`ffc_cad.pipeline.default_workers`); the result does not depend on it.
+            ffc_cad.workers.default_workers); the result does not depend on it.
 
     Returns:
         The :class:`EvalData`, with meshes; ``extra["sources"]`` holds each feature's file hash,
@@ -53,7 +53,7 @@ def load_eval_data(dataset_dir: str | Path, params: Params, tick: Tick | None = 
     Raises:
         InputError: missing or empty folder, unlabelled features, unreadable parts, face references
             the part does not have: the checks of ``ffc train``, whose loader
-            (:func:`ffc_cad.pipeline.describe_labelled_map`) this is.
+            (:func:`ffc_cad.pipeline.describe_labelled_maps`) this is.
     """
     from ffc_cad.evaluation.cache import cache_key, load_part_entry, save_part, source_hash
     from ffc_cad.featuremap import load_feature_map
@@ -104,18 +104,10 @@ def load_eval_data(dataset_dir: str | Path, params: Params, tick: Tick | None = 
 
 
 def _describe_maps(maps: list[Path], params: Params, workers: int | None) -> dict[Path, Any]:
-    """:func:`ffc_cad.pipeline.describe_labelled_map` of each map, in worker processes when there are several."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
+    """The training loader (:func:`ffc_cad.pipeline.describe_labelled_maps`) over ``maps``, meshes kept."""
+    from ffc_cad.pipeline import describe_labelled_maps
 
-    from ffc_cad.pipeline import default_workers, describe_labelled_map
-
-    n = min(workers or default_workers(), len(maps))
-    if n <= 1:
-        return {m: describe_labelled_map(m, params) for m in maps}
-    # spawn, not fork: OCCT and gmsh keep global state that must not be shared with a child
-    with ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn")) as pool:
-        return dict(zip(maps, pool.map(describe_labelled_map, maps, [params] * len(maps))))
+    return dict(zip(maps, describe_labelled_maps(maps, params, workers=workers, keep_mesh=True)))
 
 
 def _from_entries(entries: list[dict[str, Any]], meshes: list[Any] | None = None) -> EvalData:

@@ -38,7 +38,8 @@ from ffc_cad.cad.femesh.features import PART_GROUP, LabelledFeature, group_name
 from ffc_cad.cad.femesh.rules import MeshRules
 from ffc_cad.cad.femesh.targets import RuleTargets, edge_table
 from ffc_cad.cad.reader import CadPart
-from ffc_cad.cad.tessellate import _GMSH_LOCK, _ensure_gmsh, _match_surfaces, mesh_timeout_s
+from ffc_cad.cad.tessellate import _GMSH_LOCK, _ensure_gmsh, _match_surfaces
+from ffc_cad.workers import job_budget_s
 from ffc_cad.errors import InputError
 
 __all__ = ["MeshData", "ElementBlock", "mesh_with_gmsh", "mesh_in_process", "GMSH_TYPES"]
@@ -219,14 +220,15 @@ def _load(path: Path, msh: bool) -> MeshData:
 
 def mesh_with_gmsh(part: CadPart, features: list[LabelledFeature], rules: MeshRules, targets: RuleTargets,
                    volume: bool, msh: bool, apply_rules: bool = True) -> MeshData:
-    """:func:`mesh_in_process` in a forked child watched by a timeout (``FFC_MESH_TIMEOUT``, default 60 s
+    """:func:`mesh_in_process` in a forked child watched by a timeout (``FFC_MESH_TIMEOUT``, default 120 s
     per 100 faces): gmsh can loop for ever on some B-spline faces (with or without rules), and that must
-    be a one-line error, not a hung command.
+    be a one-line error, not a hung command. The child is killed on the timeout and on any exception in
+    the parent (Ctrl-C included), so no gmsh is left running.
 
     Raises:
         InputError: as :func:`mesh_in_process`, or the timeout.
     """
-    timeout = mesh_timeout_s() * max(1.0, part.n_faces / 100.0)
+    timeout = job_budget_s() * max(1.0, part.n_faces / 100.0)
     with tempfile.TemporaryDirectory(prefix="ffc-femesh-") as tmp:
         out, err = Path(tmp) / "mesh.npz", Path(tmp) / "error.txt"
         with _GMSH_LOCK:
@@ -243,16 +245,21 @@ def mesh_with_gmsh(part: CadPart, features: list[LabelledFeature], rules: MeshRu
                     code = 4
                 os._exit(code)
             deadline = time.monotonic() + timeout
-            while True:
-                done, status = os.waitpid(pid, os.WNOHANG)
-                if done:
-                    break
-                if time.monotonic() > deadline:
+            finished = False
+            try:
+                while True:
+                    done, status = os.waitpid(pid, os.WNOHANG)
+                    if done:
+                        finished = True
+                        break
+                    if time.monotonic() > deadline:
+                        raise InputError(f"gmsh did not finish meshing the part within {timeout:.0f} s (set "
+                                         "FFC_MESH_TIMEOUT to allow more)", part.path)
+                    time.sleep(0.01)
+            finally:
+                if not finished:
                     os.kill(pid, signal.SIGKILL)
                     os.waitpid(pid, 0)
-                    raise InputError(f"gmsh did not finish meshing the part within {timeout:.0f} s (set "
-                                     "FFC_MESH_TIMEOUT to allow more)", part.path)
-                time.sleep(0.01)
         if err.exists():
             raise InputError(err.read_text(), part.path)
         if not out.exists() or os.WEXITSTATUS(status) != 0:
