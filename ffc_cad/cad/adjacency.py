@@ -54,9 +54,10 @@ class FaceGraph:
         surface: (n,) surface type names (see :func:`ffc_cad.cad.reader.surface_type`).
         plane: (n, 4) unit outward normal and offset ``d`` (``n . x = d``) of planar faces, NaN otherwise.
         geometry: (n, 8) the underlying analytic surface, for "same surface" tests (NaN when not analytic):
-            plane ``[nx, ny, nz, d, 0, 0, 0, 0]`` (outward normal); cylinder / cone / sphere
+            plane ``[nx, ny, nz, d, 0, 0, 0, 0]`` (outward normal); cylinder / cone / sphere / torus
             ``[ax, ay, az, px, py, pz, r, s]``: axis direction (sign made canonical), the axis point nearest
-            the origin (sphere: centre), radius (cone: semi-angle), ``s`` = +1 convex side outward, -1 inside.
+            the origin (sphere: centre; torus: centre), radius (cone: semi-angle; torus: major radius),
+            ``s`` = +1 convex side outward, -1 inside.
         solid: (n,) index of the solid each face belongs to (-1: a free face).
         points: per face, (k, 3) points on its boundary (for extents).
         edges: (m, 2) the two faces of each shared manifold edge (a < b).
@@ -118,6 +119,15 @@ def _face_curvature(face: TopoDS_Face, surf: BRepAdaptor_Surface) -> tuple[float
 
 def _axial_key(surf: BRepAdaptor_Surface, kind: str, reversed_: bool) -> np.ndarray:
     """``[axis dir, axis point nearest the origin (sphere: centre), radius or semi-angle, side]``."""
+    if kind == "torus":
+        tor = surf.Torus()
+        ax = tor.Axis()
+        d = np.array([ax.Direction().X(), ax.Direction().Y(), ax.Direction().Z()])
+        c = np.array([ax.Location().X(), ax.Location().Y(), ax.Location().Z()])
+        k = int(np.argmax(np.abs(d)))
+        if d[k] < 0:
+            d = -d
+        return np.array([*d, *c, tor.MajorRadius(), -1.0 if reversed_ else 1.0])
     if kind == "sphere":
         sp = surf.Sphere()
         c = sp.Location()
@@ -243,7 +253,7 @@ def build_face_graph(part: CadPart, smooth_deg: float = 8.0) -> FaceGraph:
             plane[i] = [*nrm, float(nrm @ np.array([loc.X(), loc.Y(), loc.Z()]))]
             geom[i, :4] = plane[i]
             geom[i, 4:] = 0.0
-        elif kinds[-1] in ("cylinder", "cone", "sphere"):
+        elif kinds[-1] in ("cylinder", "cone", "sphere", "torus"):
             geom[i] = _axial_key(surf, kinds[-1], f.Orientation() == TopAbs_REVERSED)
 
     # edge -> its faces, and each face's own orientation of the edge (needed for the tangent's sense)

@@ -31,7 +31,7 @@ smallest face.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -43,8 +43,8 @@ from ffc_cad.cad.reader import CadPart
 from ffc_cad.errors import InputError
 from ffc_cad.featuremap import Feature
 
-__all__ = ["ExtractionDetail", "extract_features", "extract_with_detail", "group_extent", "SHARP_SPLIT_DEG",
-           "SADDLE_CONVEX_RATIO"]
+__all__ = ["ExtractParams", "ExtractionDetail", "extract_features", "extract_with_detail", "face_extents",
+           "group_extent", "SHARP_SPLIT_DEG", "SADDLE_CONVEX_RATIO"]
 
 #: a concave edge between two protrusions is a junction to split at only when at least this sharp
 #: (degrees between the normals); shallower creases (a lofted skin's section lines) are left alone
@@ -115,15 +115,17 @@ def group_extent(graph: FaceGraph, faces: np.ndarray | list[int]) -> float:
     return float(pdist(p).max())
 
 
-def _blend_faces(graph: FaceGraph, min_curv: float) -> np.ndarray:
+def _blend_faces(graph: FaceGraph, min_curv: float, extent: np.ndarray, min_turn_deg: float,
+                 saddle_ratio: float = SADDLE_CONVEX_RATIO) -> np.ndarray:
     """Faces whose concave curvature dominates (blends, holes, bores), and saddle patches tangent to them.
 
     A saddle patch (one concave, one convex direction) tangent to a blend is a blend corner: where a
     foot fillet turns round the end of a rib. Left out, it would weld the rib to its base region.
     """
     kmin, kmax = graph.curvature[:, 0], graph.curvature[:, 1]
-    blend = (kmin < -min_curv) & (-kmin > np.abs(kmax))
-    saddle = (kmin < -min_curv) & ~blend
+    turns = -kmin * extent >= np.radians(min_turn_deg)
+    blend = (kmin < -min_curv) & (-kmin > np.abs(kmax)) & turns
+    saddle = (kmin < -min_curv) & turns & ~blend
     if saddle.any() and len(graph.edges):
         sm = graph.edges[graph.kind == SMOOTH]
         for a, b in ((0, 1), (1, 0)):
@@ -156,7 +158,7 @@ def _on_base_surface(graph: FaceGraph, base: np.ndarray, cand: np.ndarray, tol_m
 
 
 def _sticks_out(graph: FaceGraph, faces: np.ndarray, min_curv: float, blend: np.ndarray,
-                strict: bool = False) -> bool:
+                strict: bool = False, ratio: float = SADDLE_CONVEX_RATIO) -> bool:
     """Whether a face group protrudes: a convex edge between two of its non-blend faces, or a convex face
     (convex, or a saddle whose convex curvature is at least ``SADDLE_CONVEX_RATIO`` of its concave one).
 
@@ -173,7 +175,7 @@ def _sticks_out(graph: FaceGraph, faces: np.ndarray, min_curv: float, blend: np.
     if len(e) and (inside[e[:, 0]] & inside[e[:, 1]] & (graph.kind == CONVEX)).any():
         return True
     kmin, kmax = graph.curvature[:, 0], graph.curvature[:, 1]
-    convex_face = (kmax > min_curv) & (kmax >= -SADDLE_CONVEX_RATIO * kmin)
+    convex_face = (kmax > min_curv) & (kmax >= -ratio * kmin)
     if strict:
         # a rounded top: a tangent edge inside the group onto a convex face (a boss top and its round)
         if not len(e):
@@ -185,7 +187,7 @@ def _sticks_out(graph: FaceGraph, faces: np.ndarray, min_curv: float, blend: np.
 
 
 def _split_touching(graph: FaceGraph, keep: np.ndarray, region: np.ndarray, protruding: np.ndarray,
-                    blend: np.ndarray, min_curv: float) -> np.ndarray:
+                    blend: np.ndarray, p: "ExtractParams") -> np.ndarray:
     """Feature components of the ``keep`` faces, split where two protrusions run into each other.
 
     Where one protrusion meets another (a rib ending against a boss wall), their faces meet along SHARP
@@ -201,14 +203,14 @@ def _split_touching(graph: FaceGraph, keep: np.ndarray, region: np.ndarray, prot
         region: region number per face (-1 for blends).
         protruding: faces of regions that stick out on their own.
         blend: blend-like faces.
-        min_curv: curvature threshold of :func:`_sticks_out`.
+        p: the settings (``sharp_split_deg``, and the thresholds of :func:`_sticks_out`).
 
     Returns:
         (n,) component label per face, -1 outside ``keep``.
     """
     n, e = graph.n_faces, graph.edges
     a, b = e[:, 0], e[:, 1]
-    sharp_concave = (graph.kind == CONCAVE) & (graph.angle >= SHARP_SPLIT_DEG)
+    sharp_concave = (graph.kind == CONCAVE) & (graph.angle >= p.sharp_split_deg)
     cut = sharp_concave & (protruding[a] | protruding[b]) & ((region[a] != region[b]) | (region[a] < 0))
     cut &= keep[a] & keep[b]
     whole = _components(n, e, keep)
@@ -216,7 +218,8 @@ def _split_touching(graph: FaceGraph, keep: np.ndarray, region: np.ndarray, prot
         return whole
     piece = _components(n, e[~cut], keep)
     labels = [c for c in dict.fromkeys(piece.tolist()) if c >= 0]
-    solid_piece = {c: _sticks_out(graph, np.flatnonzero(piece == c), min_curv, blend, strict=True) for c in labels}
+    solid_piece = {c: _sticks_out(graph, np.flatnonzero(piece == c), p.blend_min_curvature, blend, strict=True,
+                                  ratio=p.saddle_convex_ratio) for c in labels}
     # a component splits only into two or more protrusions; otherwise it stays whole
     n_solid: dict[int, int] = {}
     for c in labels:
@@ -251,47 +254,207 @@ def _split_touching(graph: FaceGraph, keep: np.ndarray, region: np.ndarray, prot
     return out
 
 
-def extract_with_detail(part: CadPart, *, min_size_mm: float = 3.0, max_size_mm: float = 150.0,
-                        smooth_deg: float = 8.0, blend_min_curvature: float = 1e-3,
-                        graph: FaceGraph | None = None) -> ExtractionDetail:
+@dataclass(frozen=True)
+class ExtractParams:
+    """Settings of the extraction rules (see the module docstring for what each rule does).
+
+    They live here, not in :class:`ffc_cad.params.Params`: extraction runs before the descriptors and no
+    model depends on them (a model file stores ``Params``; the same model is applied to hand-picked and
+    to extracted features alike).
+
+    Attributes:
+        min_size_mm: smallest feature extent kept (smaller groups are chamfer slivers and the like).
+        max_size_mm: largest feature extent kept, mm; wider regions are base body. None (default): no
+            absolute bound (a casting's boss may be 200 mm tall); ``body_area_fraction`` decides.
+        body_area_fraction: a region holding more than this fraction of its solid's area is body.
+        smooth_deg: normals closer than this make an edge SMOOTH (tangent).
+        blend_min_curvature: 1/mm; a face is blend-like only when more concave than this ...
+        blend_min_turn_deg: ... and when its concave curvature turns its normal by at least this much
+            across the face (curvature x extent): a fillet or a hole turns by tens of degrees, the gently
+            curved floor of a moulded shell by a few.
+        sharp_split_deg: a concave edge between two protrusions is a junction to split at only when at
+            least this sharp; shallower creases (a lofted skin's section lines) are left alone.
+        saddle_convex_ratio: a saddle face counts as convex when its convex curvature is at least this
+            fraction of its concave one (the skin of a bump near its foot, not a hole or a foot blend).
+        boss_reach: an axial boss (rule 7) holds only faces within ``boss_reach`` times its outer radius
+            of its axis.
+        boss_min_sweep_deg: ... and its convex side faces must go at least this far round the axis (a
+            boss standing against a wall is still more than half round; a convex fillet is a quarter).
+        axis_tol_mm: coaxiality tolerance (CAD precision, not a feature size).
+    """
+
+    min_size_mm: float = 3.0
+    max_size_mm: float | None = None
+    body_area_fraction: float = 0.3
+    smooth_deg: float = 8.0
+    blend_min_curvature: float = 1e-3
+    blend_min_turn_deg: float = 15.0
+    sharp_split_deg: float = SHARP_SPLIT_DEG
+    saddle_convex_ratio: float = SADDLE_CONVEX_RATIO
+    boss_reach: float = 4.0
+    boss_min_sweep_deg: float = 150.0
+    axis_tol_mm: float = 0.05
+
+    def check(self) -> None:
+        """Raises InputError for impossible values."""
+        mx = self.max_size_mm if self.max_size_mm is not None else np.inf
+        if not (self.min_size_mm >= 0 and mx > 0 and self.min_size_mm <= mx):
+            raise InputError(f"bad feature size bounds: min {self.min_size_mm} mm, max {self.max_size_mm} mm")
+        if not 0 < self.body_area_fraction <= 1:
+            raise InputError(f"bad body_area_fraction {self.body_area_fraction} (expected 0 < f <= 1)")
+
+
+def face_extents(graph: FaceGraph) -> np.ndarray:
+    """(n,) extent (mm) of each face: the diameter of its boundary points."""
+    return np.array([group_extent(graph, [i]) for i in range(graph.n_faces)])
+
+
+def _axis_distance(points: np.ndarray, axis: np.ndarray, origin: np.ndarray) -> np.ndarray:
+    """(k,) distance of ``points`` (k, 3) from the line through ``origin`` along unit ``axis``."""
+    r = points - origin
+    return np.linalg.norm(r - np.outer(r @ axis, axis), axis=1)
+
+
+def _coaxial(graph: FaceGraph, cand: np.ndarray, axis: np.ndarray, origin: np.ndarray, tol: float) -> np.ndarray:
+    """(n,) faces on a surface of revolution about the line (``origin``, ``axis``), or planes normal to it."""
+    key = graph.geometry
+    out = np.zeros(graph.n_faces, bool)
+    rev = np.array([s in ("cylinder", "cone", "torus", "sphere") for s in graph.surface]) & cand
+    plane = np.array([s == "plane" for s in graph.surface]) & cand
+    ok = ~np.isnan(key[:, 0])
+    d = key[:, :3]
+    par = np.abs(d @ axis) > 1 - 1e-4
+    sph = np.array([s == "sphere" for s in graph.surface])
+    loc = key[:, 3:6]
+    on_line = np.zeros(graph.n_faces, bool)
+    on_line[ok] = _axis_distance(np.nan_to_num(loc[ok]), axis, origin) < tol
+    out |= rev & ok & on_line & (par | sph)
+    out |= plane & ok & par
+    return out
+
+
+def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractParams) -> list[np.ndarray]:
+    """Rule 7: bosses found from their axis among faces the region rules left in the body.
+
+    A seed is a convex (outward) cylinder or cone face. The boss is grown from it over shared edges: a
+    neighbour joins when all its boundary points lie within ``boss_reach`` x the seed's outer radius of the
+    axis, and it is coaxial (a split side, a bore, a round, a top or a hole floor normal to the axis), a
+    tangent continuation (the flats that run a boss into a wall) or a blend. The base round a boss,
+    the wall behind it and the floor it stands on reach further and stop the growth. A group is a boss
+    when it is cored (a hole parallel to the axis) or its convex sides go at least ``boss_min_sweep_deg`` round the
+    axis (a convex fillet does not),
+    it has a convex rim between two of its own faces (a top) and it meets the rest at a concave edge or
+    through a blend (it stands on something).
+    """
+    key = g.geometry
+    e, kind = g.edges, g.kind
+    nbr: list[list[tuple[int, int]]] = [[] for _ in range(g.n_faces)]
+    for (a, b), k in zip(e.tolist(), kind.tolist()):
+        nbr[a].append((b, k))
+        nbr[b].append((a, k))
+    taken = ~free
+    out: list[np.ndarray] = []
+    seeds = [i for i in range(g.n_faces) if free[i] and g.surface[i] in ("cylinder", "cone")
+             and key[i, 7] > 0 and g.curvature[i, 1] > 0 and len(g.points[i])]
+    for s in seeds:
+        if taken[s]:
+            continue
+        axis, origin = key[s, :3], key[s, 3:6]
+        r_out = float(_axis_distance(g.points[s], axis, origin).max())
+        if r_out <= 0:
+            continue
+        reach = p.boss_reach * r_out
+        coax = _coaxial(g, ~taken, axis, origin, p.axis_tol_mm)
+        group, stack = {s}, [s]
+        while stack:
+            f = stack.pop()
+            for o, k in nbr[f]:
+                if o in group or taken[o] or not len(g.points[o]):
+                    continue
+                if _axis_distance(g.points[o], axis, origin).max() > reach:
+                    continue
+                if coax[o] or k == SMOOTH or blend[o]:
+                    group.add(o)
+                    stack.append(o)
+        fs = np.array(sorted(group))
+        sides = fs[coax[fs] & (key[fs, 7] > 0) & np.isin(np.array(g.surface)[fs], ("cylinder", "cone"))]
+        # cored: a bore or hole parallel to the axis (not always on it: the round of a corner boss is
+        # centred off its screw hole)
+        holes = np.isin(np.array(g.surface)[fs], ("cylinder", "cone")) & (key[fs, 7] < 0)
+        cored = bool(holes.any() and (np.abs(key[fs[holes], :3] @ axis) > 1 - 1e-4).any())
+        if not cored and _sweep_deg(np.vstack([g.points[i] for i in sides]), axis, origin) < p.boss_min_sweep_deg:
+            continue
+        inside = np.zeros(g.n_faces, bool)
+        inside[fs] = True
+        rim = inside[e[:, 0]] & inside[e[:, 1]] & (kind == CONVEX)
+        foot = (inside[e[:, 0]] ^ inside[e[:, 1]]) & (kind == CONCAVE)
+        if not rim.any() or not (foot.any() or blend[fs].any()):
+            continue
+        taken[fs] = True
+        out.append(fs)
+    return out
+
+
+def _sweep_deg(points: np.ndarray, axis: np.ndarray, origin: np.ndarray) -> float:
+    """How far round the axis ``points`` (k, 3) go, degrees (360 minus the largest empty gap)."""
+    r = points - origin
+    r = r - np.outer(r @ axis, axis)
+    ref = np.cross(axis, [1.0, 0.0, 0.0])
+    if np.linalg.norm(ref) < 0.1:
+        ref = np.cross(axis, [0.0, 1.0, 0.0])
+    ref /= np.linalg.norm(ref)
+    ang = np.sort(np.degrees(np.arctan2(r @ np.cross(axis, ref), r @ ref)))
+    if len(ang) < 2:
+        return 0.0
+    gaps = np.diff(np.concatenate([ang, [ang[0] + 360.0]]))
+    return float(360.0 - gaps.max())
+
+
+def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, graph: FaceGraph | None = None,
+                        **overrides: float) -> ExtractionDetail:
     """Like :func:`extract_features`, also returning the intermediate decisions.
 
     Args:
         part: the part.
-        min_size_mm: smallest feature extent kept (smaller groups are chamfer slivers and the like).
-        max_size_mm: largest feature extent kept; wider regions count as base body.
-        smooth_deg: normals closer than this make an edge SMOOTH (tangent).
-        blend_min_curvature: 1/mm; a face is blend-like only when more concave than this.
+        params: the rule settings (defaults when None).
         graph: a face graph already built for ``part`` (built when None; ``smooth_deg`` then has no effect).
+        **overrides: fields of :class:`ExtractParams` to change (e.g. ``min_size_mm=5``).
 
     Returns:
         the :class:`ExtractionDetail`.
 
     Raises:
-        InputError: a size bound is not positive or ``min_size_mm > max_size_mm``.
+        InputError: bad settings (a size bound not positive, ``min_size_mm > max_size_mm``).
     """
-    if not (min_size_mm >= 0 and max_size_mm > 0 and min_size_mm <= max_size_mm):
-        raise InputError(f"bad feature size bounds: min {min_size_mm} mm, max {max_size_mm} mm")
-    g = graph if graph is not None else build_face_graph(part, smooth_deg=smooth_deg)
+    p = replace(params or ExtractParams(), **overrides)
+    p.check()
+    g = graph if graph is not None else build_face_graph(part, smooth_deg=p.smooth_deg)
     n = g.n_faces
+    fext = face_extents(g)
     in_solid = g.solid >= 0  # free faces (construction surfaces, PMI) are never features
-    blend = _blend_faces(g, blend_min_curvature) & in_solid
+    blend = _blend_faces(g, p.blend_min_curvature, fext, p.blend_min_turn_deg, p.saddle_convex_ratio) & in_solid
     solid_face = in_solid & ~blend
     sharp_or_smooth = g.edges[g.kind != CONCAVE] if len(g.edges) else g.edges
     region = _components(n, sharp_or_smooth, solid_face)
+    max_size = p.max_size_mm if p.max_size_mm is not None else np.inf
 
     base = np.zeros(n, bool)
     region_faces = [np.flatnonzero(region == r) for r in np.unique(region[region >= 0])]
     # the body is the region of largest AREA (not the one holding the largest face: on a shell or a
-    # housing the largest single face may be a small flange while the body is many mid-sized faces)
+    # housing the largest single face may be a small flange while the body is many mid-sized faces),
+    # plus every region nearly as wide as its solid (the skins of a moulded shell)
     region_area = np.array([g.area[fs].sum() for fs in region_faces])
     region_solid = np.array([g.solid[fs[0]] for fs in region_faces], dtype=int)
-    for s in np.unique(region_solid):
-        cand = np.flatnonzero(region_solid == s)
-        base[region_faces[cand[np.argmax(region_area[cand])]]] = True  # argmax: first on ties
+    solid_area = {int(s): float(g.area[g.solid == s].sum()) for s in np.unique(g.solid[in_solid])}
     for fs in region_faces:
-        if not base[fs[0]] and group_extent(g, fs) > max_size_mm:
+        s = int(g.solid[fs[0]])
+        ext = group_extent(g, fs)
+        if ext > max_size or g.area[fs].sum() > p.body_area_fraction * solid_area[s]:
             base[fs] = True
+    for s in np.unique(region_solid):  # a solid with no such region: its largest region is the body
+        cand = np.flatnonzero(region_solid == s)
+        if not any(base[region_faces[c][0]] for c in cand):
+            base[region_faces[cand[np.argmax(region_area[cand])]]] = True  # argmax: first on ties
     base |= _on_base_surface(g, base, solid_face & ~base, tol_mm=0.01)  # CAD precision, not feature size
 
     # blends: a blend touching a feature's own (non-blend) face belongs to that feature (foot fillets,
@@ -301,8 +464,11 @@ def extract_with_detail(part: CadPart, *, min_size_mm: float = 3.0, max_size_mm:
     feature_side = solid_face & ~base
     e = g.edges
     touch = np.zeros(n, bool)
+    # ... across a tangent or convex edge only: a curved surface met at a sharp concave edge is what the
+    # feature stands on (the floor of a moulded shell), not its foot blend
+    ec = e[g.kind != CONCAVE]
     for a, b in ((0, 1), (1, 0)):
-        touch[e[feature_side[e[:, a]], b]] = True
+        touch[ec[feature_side[ec[:, a]], b]] = True
     side = blend & touch
     sm = e[g.kind == SMOOTH]
     while True:
@@ -319,49 +485,59 @@ def extract_with_detail(part: CadPart, *, min_size_mm: float = 3.0, max_size_mm:
     # split where two protrusions run into each other (a rib ending against a boss): see _split_touching
     protruding = np.zeros(n, bool)
     for fs in region_faces:
-        if not base[fs[0]] and _sticks_out(g, fs, blend_min_curvature, blend):
+        if not base[fs[0]] and _sticks_out(g, fs, p.blend_min_curvature, blend, ratio=p.saddle_convex_ratio):
             protruding[fs] = True
-    comp = _split_touching(g, feature_side & ~base, region, protruding, blend, blend_min_curvature)
+    comp = _split_touching(g, feature_side & ~base, region, protruding, blend, p)
+    groups = [np.flatnonzero(comp == c) for c in dict.fromkeys(comp.tolist()) if c >= 0]
     features: list[Feature] = []
     rejected: list[tuple[tuple[int, ...], float, str]] = []
-    labels = [c for c in dict.fromkeys(comp.tolist()) if c >= 0]  # first-seen order = smallest face first
     base_area = {int(s): float(g.area[base & (g.solid == s)].sum()) for s in np.unique(g.solid[in_solid])}
-    for c in labels:
-        fs = np.flatnonzero(comp == c)
+    kept: list[np.ndarray] = []
+    for fs in groups:
         ext = group_extent(g, fs)
         nums = tuple(int(i) + 1 for i in fs)
         reason = None
-        if not min_size_mm <= ext <= max_size_mm:
+        if not p.min_size_mm <= ext <= max_size:
             reason = "size"
-        elif not _sticks_out(g, fs, blend_min_curvature, blend):
+        elif not _sticks_out(g, fs, p.blend_min_curvature, blend, ratio=p.saddle_convex_ratio):
             reason = "depression"  # a pocket floor, a blind hole: nothing convex, so nothing protrudes
         elif g.area[fs].sum() >= base_area.get(int(g.solid[fs[0]]), 0.0):
             reason = "body"  # larger than the body it would stand on: the body is what is left
         if reason is None:
-            features.append(Feature(f"feature-{len(features) + 1}", nums, None))
+            kept.append(fs)
         else:
             rejected.append((nums, ext, reason))
+            base[fs] = True
+    # rule 7: bosses the region rules left in the body (against walls, merged into a shell's skin)
+    free = in_solid.copy()
+    for fs in kept:
+        free[fs] = False
+    for fs in _axial_bosses(g, free, blend, p):
+        ext = group_extent(g, fs)
+        rest = base & (g.solid == g.solid[fs[0]])
+        rest[fs] = False
+        if p.min_size_mm <= ext <= max_size and g.area[fs].sum() < g.area[rest].sum():
+            kept.append(fs)
+            base[fs] = False
+    kept.sort(key=lambda fs: int(fs[0]))  # numbered by smallest face
+    features = [Feature(f"feature-{k + 1}", tuple(int(i) + 1 for i in fs), None) for k, fs in enumerate(kept)]
     return ExtractionDetail(features, base, blend, region, rejected, g)
 
 
-def extract_features(part: CadPart, *, min_size_mm: float = 3.0, max_size_mm: float = 150.0,
-                     smooth_deg: float = 8.0, blend_min_curvature: float = 1e-3) -> list[Feature]:
+def extract_features(part: CadPart, params: ExtractParams | None = None, **overrides: float) -> list[Feature]:
     """Propose the protrusion features of ``part`` as face groups.
 
     Args:
         part: the part (``FaceN`` numbering of :class:`~ffc_cad.cad.reader.CadPart`).
-        min_size_mm: smallest feature extent kept, mm (diameter of the group's boundary points).
-        max_size_mm: largest feature extent kept, mm; wider face regions are taken as base body.
-        smooth_deg: edges whose normals differ by less than this many degrees are tangent.
-        blend_min_curvature: 1/mm; faces more concave than this (and concave-dominant) are blends/holes.
+        params: the rule settings (:class:`ExtractParams`; defaults when None).
+        **overrides: fields of :class:`ExtractParams` to change, e.g. ``min_size_mm=5``.
 
     Returns:
         features ``feature-1``, ``feature-2``, ... (faces as 1-based ``FaceN`` numbers, ascending; label
         None), numbered by their smallest face; no face is in two features; the same part always gives
-        the same list.
+        the same list. Empty when the part has no protrusion.
 
     Raises:
-        InputError: bad size bounds.
+        InputError: bad settings.
     """
-    return extract_with_detail(part, min_size_mm=min_size_mm, max_size_mm=max_size_mm, smooth_deg=smooth_deg,
-                               blend_min_curvature=blend_min_curvature).features
+    return extract_with_detail(part, params, **overrides).features
