@@ -187,7 +187,7 @@ def _sticks_out(graph: FaceGraph, faces: np.ndarray, min_curv: float, blend: np.
 
 
 def _split_touching(graph: FaceGraph, keep: np.ndarray, region: np.ndarray, protruding: np.ndarray,
-                    blend: np.ndarray, p: "ExtractParams") -> np.ndarray:
+                    blend: np.ndarray, p: "ExtractParams", linkable: np.ndarray | None = None) -> np.ndarray:
     """Feature components of the ``keep`` faces, split where two protrusions run into each other.
 
     Where one protrusion meets another (a rib ending against a boss wall), their faces meet along SHARP
@@ -204,6 +204,7 @@ def _split_touching(graph: FaceGraph, keep: np.ndarray, region: np.ndarray, prot
         protruding: faces of regions that stick out on their own.
         blend: blend-like faces.
         p: the settings (``sharp_split_deg``, and the thresholds of :func:`_sticks_out`).
+        linkable: (m,) edges that may join two faces into one feature (all when None).
 
     Returns:
         (n,) component label per face, -1 outside ``keep``.
@@ -212,11 +213,12 @@ def _split_touching(graph: FaceGraph, keep: np.ndarray, region: np.ndarray, prot
     a, b = e[:, 0], e[:, 1]
     sharp_concave = (graph.kind == CONCAVE) & (graph.angle >= p.sharp_split_deg)
     cut = sharp_concave & (protruding[a] | protruding[b]) & ((region[a] != region[b]) | (region[a] < 0))
-    cut &= keep[a] & keep[b]
-    whole = _components(n, e, keep)
+    link = np.ones(len(e), bool) if linkable is None else linkable
+    cut &= keep[a] & keep[b] & link
+    whole = _components(n, e[link], keep)
     if not cut.any():
         return whole
-    piece = _components(n, e[~cut], keep)
+    piece = _components(n, e[link & ~cut], keep)
     labels = [c for c in dict.fromkeys(piece.tolist()) if c >= 0]
     solid_piece = {c: _sticks_out(graph, np.flatnonzero(piece == c), p.blend_min_curvature, blend, strict=True,
                                   ratio=p.saddle_convex_ratio) for c in labels}
@@ -267,6 +269,8 @@ class ExtractParams:
         max_size_mm: largest feature extent kept, mm; wider regions are base body. None (default): no
             absolute bound (a casting's boss may be 200 mm tall); ``body_area_fraction`` decides.
         body_area_fraction: a region holding more than this fraction of its solid's area is body.
+        body_extent_fraction: a group of several regions nearly as wide as its solid (more than this
+            fraction of the solid's extent) is the body of a shell, not a feature: it is peeled (rule 6).
         smooth_deg: normals closer than this make an edge SMOOTH (tangent).
         blend_min_curvature: 1/mm; a face is blend-like only when more concave than this ...
         blend_min_turn_deg: ... and when its concave curvature turns its normal by at least this much
@@ -286,6 +290,7 @@ class ExtractParams:
     min_size_mm: float = 3.0
     max_size_mm: float | None = None
     body_area_fraction: float = 0.3
+    body_extent_fraction: float = 0.8
     smooth_deg: float = 8.0
     blend_min_curvature: float = 1e-3
     blend_min_turn_deg: float = 15.0
@@ -410,6 +415,112 @@ def _sweep_deg(points: np.ndarray, axis: np.ndarray, origin: np.ndarray) -> floa
     return float(360.0 - gaps.max())
 
 
+def _blend_links(g: FaceGraph, side: np.ndarray, region: np.ndarray, owners: np.ndarray,
+                 protruding: np.ndarray) -> np.ndarray:
+    """(m,) edges that may join faces into one feature, given the feature-side blends ``side``.
+
+    A blend between two protruding regions (the fillet at the foot of a boss standing on a pad, a web or
+    a raised platform) belongs to the smaller one: a feature's foot blend is its own, and the larger
+    region is what it stands on. So each blend gets one owner region (the smallest-area region it
+    touches across a tangent or convex edge; a chain of tangent blends inherits it) and links only to
+    that region's faces and to blends of the same owner.
+    """
+    n, e = g.n_faces, g.edges
+    if not len(e):
+        return np.ones(0, bool)
+    a, b = e[:, 0], e[:, 1]
+    rid = np.where(owners, region, -1)
+    r_area = np.zeros(max(int(region.max()) + 1, 1))
+    np.add.at(r_area, region[region >= 0], g.area[region >= 0])
+    # rank regions by (area, id) so that the minimum rank is the smallest region, lowest id on ties
+    order = np.lexsort((np.arange(len(r_area)), r_area))
+    rank = np.empty(len(r_area), int)
+    rank[order] = np.arange(len(r_area))
+    big = len(r_area) + 1
+    own = np.full(n, big)
+    nc = g.kind != CONCAVE
+    for x, y in ((a, b), (b, a)):
+        m = nc & side[x] & (rid[y] >= 0)
+        np.minimum.at(own, x[m], rank[rid[y[m]]])
+    sm = g.kind == SMOOTH
+    while True:  # tangent chains of blends inherit the owner (each pass moves one blend further)
+        before = own.copy()
+        for x, y in ((a, b), (b, a)):
+            m = sm & side[x] & side[y] & (own[y] < big)
+            np.minimum.at(own, x[m], own[y[m]])
+        if (own == before).all():
+            break
+    unit = np.where(side, own, np.where(rid >= 0, rank[np.maximum(rid, 0)], -1))
+    # severed: blend-blend edges between two owners, and the edges by which a blend touches a region
+    # that is not its owner, except a concave edge to a region that does not protrude (a hole's floor)
+    contested = (side[a] & side[b]) | ((side[a] | side[b]) & (nc | protruding[a] | protruding[b]))
+    return ~contested | (unit[a] == unit[b])
+
+
+def _group(g: FaceGraph, base0: np.ndarray, blend: np.ndarray, solid_face: np.ndarray, region: np.ndarray,
+           region_faces: list[np.ndarray], p: ExtractParams, max_size: float
+           ) -> tuple[np.ndarray, list[np.ndarray], list[tuple[tuple[int, ...], float, str]]]:
+    """Rules 5-6 for a given body: blends to their owners, feature components, the size/stick-out tests.
+
+    Returns:
+        (base faces, kept groups (0-based face arrays), rejected groups as (faces, extent, reason)).
+    """
+    n = g.n_faces
+    base = base0.copy()
+    # blends: a blend touching a feature's own (non-blend) face belongs to that feature (foot fillets,
+    # holes); a blend tangent to such a blend continues it (the fillets of one feature form a tangent
+    # chain, e.g. round the end of a rib); every other blend is the body's own (internal fillets, bores,
+    # the inner skin of a shell, which a hole meets at a sharp edge, not a tangent one)
+    feature_side = solid_face & ~base
+    e = g.edges
+    touch = np.zeros(n, bool)
+    # ... across a tangent or convex edge only: a curved surface met at a sharp concave edge is what the
+    # feature stands on (the floor of a moulded shell), not its foot blend
+    ec = e[g.kind != CONCAVE]
+    for a, b in ((0, 1), (1, 0)):
+        touch[ec[feature_side[ec[:, a]], b]] = True
+    side = blend & touch
+    sm = e[g.kind == SMOOTH]
+    while True:
+        grow = np.zeros(n, bool)
+        for a, b in ((0, 1), (1, 0)):
+            grow[sm[side[sm[:, a]], b]] = True
+        grow &= blend & ~side
+        if not grow.any():
+            break
+        side |= grow
+    feature_side |= side
+    base |= blend & ~side
+
+    # split where two protrusions run into each other (a rib ending against a boss): see _split_touching
+    protruding = np.zeros(n, bool)
+    for fs in region_faces:
+        if not base[fs[0]] and _sticks_out(g, fs, p.blend_min_curvature, blend, ratio=p.saddle_convex_ratio):
+            protruding[fs] = True
+    link = _blend_links(g, side, region, feature_side & ~blend & ~base, protruding)
+    comp = _split_touching(g, feature_side & ~base, region, protruding, blend, p, link)
+    groups = [np.flatnonzero(comp == c) for c in dict.fromkeys(comp.tolist()) if c >= 0]
+    rejected: list[tuple[tuple[int, ...], float, str]] = []
+    base_area = {int(s): float(g.area[base & (g.solid == s)].sum()) for s in np.unique(g.solid[g.solid >= 0])}
+    kept: list[np.ndarray] = []
+    for fs in groups:
+        ext = group_extent(g, fs)
+        nums = tuple(int(i) + 1 for i in fs)
+        reason = None
+        if not p.min_size_mm <= ext <= max_size:
+            reason = "size"
+        elif not _sticks_out(g, fs, p.blend_min_curvature, blend, ratio=p.saddle_convex_ratio):
+            reason = "depression"  # a pocket floor, a blind hole: nothing convex, so nothing protrudes
+        elif g.area[fs].sum() >= base_area.get(int(g.solid[fs[0]]), 0.0):
+            reason = "body"  # larger than the body it would stand on: the body is what is left
+        if reason is None:
+            kept.append(fs)
+        else:
+            rejected.append((nums, ext, reason))
+            base[fs] = True
+    return base, kept, rejected
+
+
 def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, graph: FaceGraph | None = None,
                         **overrides: float) -> ExtractionDetail:
     """Like :func:`extract_features`, also returning the intermediate decisions.
@@ -457,57 +568,26 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
             base[region_faces[cand[np.argmax(region_area[cand])]]] = True  # argmax: first on ties
     base |= _on_base_surface(g, base, solid_face & ~base, tol_mm=0.01)  # CAD precision, not feature size
 
-    # blends: a blend touching a feature's own (non-blend) face belongs to that feature (foot fillets,
-    # holes); a blend tangent to such a blend continues it (the fillets of one feature form a tangent
-    # chain, e.g. round the end of a rib); every other blend is the body's own (internal fillets, bores,
-    # the inner skin of a shell, which a hole meets at a sharp edge, not a tangent one)
-    feature_side = solid_face & ~base
-    e = g.edges
-    touch = np.zeros(n, bool)
-    # ... across a tangent or convex edge only: a curved surface met at a sharp concave edge is what the
-    # feature stands on (the floor of a moulded shell), not its foot blend
-    ec = e[g.kind != CONCAVE]
-    for a, b in ((0, 1), (1, 0)):
-        touch[ec[feature_side[ec[:, a]], b]] = True
-    side = blend & touch
-    sm = e[g.kind == SMOOTH]
+    # rules 5-6, then peel: a group as big as a good share of its solid (or as wide as it, over several
+    # regions) is the body of a shell whose skins the concave edges cut into regions; its largest region
+    # joins the body and the grouping is redone, until every group is smaller than what it stands on
+    solid_ext = {int(s): group_extent(g, np.flatnonzero(g.solid == s)) for s in solid_area}
     while True:
-        grow = np.zeros(n, bool)
-        for a, b in ((0, 1), (1, 0)):
-            grow[sm[side[sm[:, a]], b]] = True
-        grow &= blend & ~side
-        if not grow.any():
+        base_full, kept, rejected = _group(g, base, blend, solid_face, region, region_faces, p, max_size)
+        peel = []
+        for fs in kept:
+            s = int(g.solid[fs[0]])
+            regs = np.unique(region[fs][region[fs] >= 0])
+            if len(regs) < 2:
+                continue
+            if g.area[fs].sum() > p.body_area_fraction * solid_area[s] \
+                    or group_extent(g, fs) > p.body_extent_fraction * solid_ext[s]:
+                peel.append(regs[np.argmax([g.area[region == r].sum() for r in regs])])
+        if not peel:
             break
-        side |= grow
-    feature_side |= side
-    base |= blend & ~side
-
-    # split where two protrusions run into each other (a rib ending against a boss): see _split_touching
-    protruding = np.zeros(n, bool)
-    for fs in region_faces:
-        if not base[fs[0]] and _sticks_out(g, fs, p.blend_min_curvature, blend, ratio=p.saddle_convex_ratio):
-            protruding[fs] = True
-    comp = _split_touching(g, feature_side & ~base, region, protruding, blend, p)
-    groups = [np.flatnonzero(comp == c) for c in dict.fromkeys(comp.tolist()) if c >= 0]
-    features: list[Feature] = []
-    rejected: list[tuple[tuple[int, ...], float, str]] = []
-    base_area = {int(s): float(g.area[base & (g.solid == s)].sum()) for s in np.unique(g.solid[in_solid])}
-    kept: list[np.ndarray] = []
-    for fs in groups:
-        ext = group_extent(g, fs)
-        nums = tuple(int(i) + 1 for i in fs)
-        reason = None
-        if not p.min_size_mm <= ext <= max_size:
-            reason = "size"
-        elif not _sticks_out(g, fs, p.blend_min_curvature, blend, ratio=p.saddle_convex_ratio):
-            reason = "depression"  # a pocket floor, a blind hole: nothing convex, so nothing protrudes
-        elif g.area[fs].sum() >= base_area.get(int(g.solid[fs[0]]), 0.0):
-            reason = "body"  # larger than the body it would stand on: the body is what is left
-        if reason is None:
-            kept.append(fs)
-        else:
-            rejected.append((nums, ext, reason))
-            base[fs] = True
+        base[np.isin(region, peel)] = True
+        base |= _on_base_surface(g, base, solid_face & ~base, tol_mm=0.01)
+    base = base_full
     # rule 7: bosses the region rules left in the body (against walls, merged into a shell's skin)
     free = in_solid.copy()
     for fs in kept:
