@@ -1,37 +1,51 @@
-"""Benchmark of automatic feature extraction (:mod:`ffc_cad.cad.extract`) against synthetic ground truth.
+"""Benchmark of automatic feature extraction (:mod:`ffc_cad.cad.extract`): real development set and generated parts.
 
 Usage::
 
-    python benchmarks/extraction.py [--parts 8] [--seeds 11 22] [--data DIR] [--realparts DIR]
+    python benchmarks/extraction.py [--dev benchmarks/realparts] [--steps ../shared/realparts]
+        [--parts 8] [--seeds 11 22 33 44 55] [--data DIR] [--out docs/benchmarks/extraction]
 
-For each seed a dataset of ``--parts`` parts is generated with :func:`ffc_cad.synth.generate_dataset`
-into ``DIR/seed-<seed>`` (reused when already there). A ground-truth feature is *found* when some
-extracted group has face-IoU >= 0.5 with it; precision = extracted groups matching a true feature /
-all extracted; recall = true features found / all true features. Per label recall is printed too.
-Real parts (no ground truth) get counts, sizes and timings; they are skipped when the folder is absent.
+* **Real development set** (``--dev``): every ``*.features.json`` there is a hand-labelled map of a real
+  part (its ``part`` path relative to the JSON; when that file is missing, the part of the same name in
+  ``--steps`` is used). A labelled feature is *found* when some proposed group has face Jaccard (IoU)
+  >= 0.5 with it. Recall is reported per part and over the set. Precision is not measured there (the
+  labels need not cover every protrusion of a real part): the proposals left unmatched are counted.
+* **Generated parts**: for each seed a dataset of ``--parts`` parts made by :func:`ffc_cad.synth.generate_dataset`
+  (into ``DIR/seed-<seed>``, reused when there); the ground truth is complete, so precision = proposals
+  matching a true feature / all proposals, recall = true features found / all true features.
+* **Survey**: every STEP file in ``--steps``: faces, proposals, seconds; a part with no proposal is flagged.
+
+``--out PREFIX`` writes ``PREFIX.json`` (all numbers) and ``PREFIX.md`` (the tables). Nothing in this
+benchmark chooses a setting: it measures the shipped defaults of :class:`ffc_cad.cad.extract.ExtractParams`.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import platform
 import sys
 import time
 from collections import Counter
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from ffc_cad.cad.extract import extract_with_detail, group_extent
+from ffc_cad.cad.extract import extract_with_detail
 from ffc_cad.cad.reader import load_part
+from ffc_cad.errors import InputError
 from ffc_cad.featuremap import Feature, load_feature_map
 
-__all__ = ["iou", "match_features", "score_part", "main"]
+__all__ = ["iou", "match_features", "score_part", "score_dev_set", "score_generated", "survey", "main"]
 
 IOU_MIN = 0.5
+REPO = Path(__file__).resolve().parents[1]
+STEP_SUFFIXES = (".step", ".stp", ".brep")
 
 
 def iou(a: tuple[int, ...], b: tuple[int, ...]) -> float:
-    """Face-set intersection over union."""
+    """Face-set intersection over union (Jaccard index)."""
     sa, sb = set(a), set(b)
     return len(sa & sb) / max(len(sa | sb), 1)
 
@@ -53,31 +67,72 @@ def match_features(truth: list[Feature], found: list[Feature], iou_min: float = 
     return hit.any(axis=1).tolist(), hit.any(axis=0).tolist()
 
 
-def score_part(step: Path, fmap_path: Path, **kw: float) -> dict[str, object]:
-    """Extract features of one synthetic part and match them with its ground truth.
+def score_part(step: Path, truth: list[Feature], **kw: Any) -> dict[str, Any]:
+    """Extract the features of one part and match them with its labelled features.
 
     Args:
         step: the part file.
-        fmap_path: its ``ffc-features/1`` ground truth.
-        **kw: passed to :func:`extract_with_detail`.
+        truth: its labelled features.
+        **kw: passed to :func:`extract_with_detail` (fields of ``ExtractParams``).
 
     Returns:
-        counts, per-label hits and seconds.
+        counts, per-label hits, best IoU per labelled feature, misses and seconds.
     """
-    truth = load_feature_map(fmap_path).features
     part = load_part(step)
     t0 = time.perf_counter()
     det = extract_with_detail(part, **kw)
     dt = time.perf_counter() - t0
     t_hit, f_hit = match_features(truth, det.features)
     best = [max((iou(t.faces, f.faces) for f in det.features), default=0.0) for t in truth]
-    misses = [(t.label, t.faces) for t, h in zip(truth, t_hit) if not h]
-    extra = [f.faces for f, h in zip(det.features, f_hit) if not h]
-    return {"part": step.name, "n_true": len(truth), "n_found": len(det.features), "true_hit": sum(t_hit),
-            "found_hit": sum(f_hit), "labels": Counter(t.label for t in truth),
-            "label_hits": Counter(t.label for t, h in zip(truth, t_hit) if h), "seconds": dt,
-            "exact": sum(b == 1.0 for b in best), "best_iou": best,
-            "misses": misses, "extra": extra, "n_faces": part.n_faces}
+    return {"part": step.name, "n_faces": part.n_faces, "n_true": len(truth), "n_found": len(det.features),
+            "true_hit": int(sum(t_hit)), "found_hit": int(sum(f_hit)),
+            "labels": dict(Counter(t.label or "?" for t in truth)),
+            "label_hits": dict(Counter(t.label or "?" for t, h in zip(truth, t_hit) if h)),
+            "exact": int(sum(b == 1.0 for b in best)), "best_iou": [round(b, 3) for b in best],
+            "misses": [{"id": t.id, "label": t.label, "faces": list(t.faces), "best_iou": round(b, 3)}
+                       for t, h, b in zip(truth, t_hit, best) if not h],
+            "seconds": round(dt, 3)}
+
+
+def _resolve_part(fmap_path: Path, steps: Path) -> Path:
+    fmap = load_feature_map(fmap_path)
+    p = fmap.part_path()
+    if not p.is_file():
+        p = steps / Path(fmap.part).name
+    return p
+
+
+def _totals(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    n_true = sum(r["n_true"] for r in rows)
+    n_found = sum(r["n_found"] for r in rows)
+    t_hit = sum(r["true_hit"] for r in rows)
+    f_hit = sum(r["found_hit"] for r in rows)
+    labels: Counter[str] = Counter()
+    hits: Counter[str] = Counter()
+    for r in rows:
+        labels.update(r["labels"])
+        hits.update(r["label_hits"])
+    return {"parts": len(rows), "n_true": n_true, "n_found": n_found, "true_hit": t_hit, "found_hit": f_hit,
+            "recall": round(t_hit / max(n_true, 1), 4), "precision": round(f_hit / max(n_found, 1), 4),
+            "exact": sum(r["exact"] for r in rows),
+            "recall_by_label": {k: [hits[k], labels[k]] for k in sorted(labels)},
+            "seconds_mean": round(float(np.mean([r["seconds"] for r in rows])), 3) if rows else 0.0,
+            "seconds_max": round(float(np.max([r["seconds"] for r in rows])), 3) if rows else 0.0}
+
+
+def score_dev_set(dev: Path, steps: Path) -> dict[str, Any] | None:
+    """Recall per part and over the labelled real parts in ``dev`` (None when there are none)."""
+    maps = sorted(dev.glob("*.features.json")) if dev.is_dir() else []
+    if not maps:
+        return None
+    rows, missing = [], []
+    for fm in maps:
+        step = _resolve_part(fm, steps)
+        if not step.is_file():
+            missing.append(fm.name)
+            continue
+        rows.append(score_part(step, load_feature_map(fm).features))
+    return {"folder": str(dev), "rows": rows, "missing_parts": missing, "total": _totals(rows)}
 
 
 def _dataset(root: Path, seed: int, parts: int) -> Path:
@@ -89,74 +144,103 @@ def _dataset(root: Path, seed: int, parts: int) -> Path:
     return out
 
 
-def _synthetic(args: argparse.Namespace) -> None:
+def score_generated(data: Path, seeds: list[int], parts: int) -> dict[str, Any]:
+    """Precision and recall on ``ffc synth`` parts (complete ground truth)."""
     rows = []
-    for seed in args.seeds:
-        d = _dataset(Path(args.data), seed, args.parts)
-        for fm in sorted(d.glob("part_*.features.json"))[: args.parts]:
-            rows.append(score_part(fm.with_name(fm.name.replace(".features.json", ".step")), fm))
-    n_true = sum(r["n_true"] for r in rows)
-    n_found = sum(r["n_found"] for r in rows)
-    t_hit = sum(r["true_hit"] for r in rows)
-    f_hit = sum(r["found_hit"] for r in rows)
-    labels: Counter[str] = Counter()
-    hits: Counter[str] = Counter()
-    for r in rows:
-        labels.update(r["labels"])
-        hits.update(r["label_hits"])
-    print(f"synthetic: {len(rows)} parts (seeds {args.seeds}), {n_true} true features, {n_found} extracted")
-    print(f"  precision {f_hit / max(n_found, 1):.3f} ({f_hit}/{n_found})   recall {t_hit / max(n_true, 1):.3f}"
-          f" ({t_hit}/{n_true})   IoU >= {IOU_MIN}")
-    best = [b for r in rows for b in r["best_iou"]]
-    exact = sum(r["exact"] for r in rows)
-    print(f"  exact face-set match {exact / max(n_true, 1):.3f} ({exact}/{n_true}), mean best IoU {np.mean(best):.3f}")
-    for lab in sorted(labels):
-        print(f"  recall {lab:6s} {hits[lab] / labels[lab]:.3f} ({hits[lab]}/{labels[lab]})")
-    secs = [r["seconds"] for r in rows]
-    print(f"  seconds per part: mean {np.mean(secs):.3f}, max {np.max(secs):.3f}")
-    if args.verbose:
-        for r in rows:
-            if r["misses"] or r["extra"]:
-                print(f"  {r['part']}: missed {r['misses']} extra {r['extra']}")
+    for seed in seeds:
+        d = _dataset(data, seed, parts)
+        for fm in sorted(d.glob("part_*.features.json"))[:parts]:
+            r = score_part(fm.with_name(fm.name.replace(".features.json", ".step")), load_feature_map(fm).features)
+            r["part"] = f"seed-{seed}/{r['part']}"
+            rows.append(r)
+    return {"seeds": seeds, "parts_per_seed": parts, "rows": rows, "total": _totals(rows)}
 
 
-def _real(folder: Path) -> None:
-    files = sorted(p for p in folder.glob("*") if p.suffix.lower() in (".step", ".stp", ".brep"))
-    if not files:
-        print(f"real parts: {folder} absent or empty, skipped")
-        return
-    print(f"real parts ({folder}):")
-    for p in files:
+def survey(steps: Path) -> list[dict[str, Any]]:
+    """Every part file in ``steps``: faces, proposals, seconds (or why it could not be read)."""
+    out = []
+    for p in sorted(q for q in steps.glob("*") if q.suffix.lower() in STEP_SUFFIXES):
         try:
             part = load_part(p)
-        except Exception as exc:  # noqa: BLE001 - report and go on: the benchmark surveys files
-            print(f"  {p.name}: unreadable ({exc})")
+        except InputError as exc:
+            out.append({"part": p.name, "error": str(exc).split(": ", 1)[-1]})
             continue
         t0 = time.perf_counter()
         det = extract_with_detail(part)
-        dt = time.perf_counter() - t0
-        sizes = sorted(group_extent(det.graph, [n - 1 for n in f.faces]) for f in det.features)
-        nf = [len(f.faces) for f in det.features]
-        print(f"  {p.name}: {part.n_faces} faces, {part.n_solids} solids, base {int(det.base.sum())} faces, "
-              f"{len(det.features)} features (faces/feature median {np.median(nf) if nf else 0:.0f}, max "
-              f"{max(nf, default=0)}; extent mm min {min(sizes, default=0):.1f} median "
-              f"{np.median(sizes) if sizes else 0:.1f} max {max(sizes, default=0):.1f}), "
-              f"rejected {dict(Counter(r[2] for r in det.rejected))}, {dt:.2f} s")
+        out.append({"part": p.name, "n_faces": part.n_faces, "n_solids": part.n_solids,
+                    "n_found": len(det.features), "faces_per_feature_max": max((len(f.faces) for f in det.features),
+                                                                              default=0),
+                    "seconds": round(time.perf_counter() - t0, 3)})
+    return out
+
+
+def _markdown(res: dict[str, Any]) -> str:
+    lines = ["# Automatic feature extraction: benchmark", "",
+             f"Written by `{res['command']}` (machine: {res['machine']}). A labelled feature is found when a",
+             f"proposed group has face Jaccard >= {IOU_MIN} with it.", ""]
+    dev = res.get("dev")
+    if dev:
+        t = dev["total"]
+        lines += [f"## Real development set ({dev['folder']})", "",
+                  f"**Recall {t['recall']:.3f}** ({t['true_hit']}/{t['n_true']} labelled features, {t['parts']} parts); "
+                  f"exact face sets {t['exact']}/{t['n_true']}; {t['n_found']} proposals, {t['found_hit']} of them "
+                  f"match a label (labels need not cover every protrusion, so this is no precision).", "",
+                  "| part | faces | labelled | found | recall | proposals | s |", "|---|---|---|---|---|---|---|"]
+        for r in dev["rows"]:
+            lines.append(f"| {r['part']} | {r['n_faces']} | {r['n_true']} | {r['true_hit']} | "
+                         f"{r['true_hit'] / max(r['n_true'], 1):.2f} | {r['n_found']} | {r['seconds']:.2f} |")
+        lines += ["", "Recall by label: " + ", ".join(f"{k} {h}/{n}" for k, (h, n) in t["recall_by_label"].items()), ""]
+        misses = [(r["part"], m) for r in dev["rows"] for m in r["misses"]]
+        if misses:
+            lines += ["Missed:", ""] + [f"- {p}: {m['id']} ({m['label']}), best Jaccard {m['best_iou']}" for p, m in misses]
+            lines.append("")
+    gen = res["generated"]["total"]
+    lines += ["## Generated parts (`ffc synth`)", "",
+              f"Seeds {res['generated']['seeds']}, {res['generated']['parts_per_seed']} parts each: **precision "
+              f"{gen['precision']:.3f}** ({gen['found_hit']}/{gen['n_found']}), recall {gen['recall']:.3f} "
+              f"({gen['true_hit']}/{gen['n_true']}), exact face sets {gen['exact']}/{gen['n_true']}; "
+              f"seconds per part mean {gen['seconds_mean']}, max {gen['seconds_max']}.", ""]
+    if res.get("survey"):
+        lines += ["## All parts in the shared folder", "", "| part | faces | proposals | largest (faces) | s |",
+                  "|---|---|---|---|---|"]
+        for r in res["survey"]:
+            if "error" in r:
+                lines.append(f"| {r['part']} | - | not read: {r['error']} | | |")
+            else:
+                lines.append(f"| {r['part']} | {r['n_faces']} | {r['n_found']} | {r['faces_per_feature_max']} | "
+                             f"{r['seconds']:.2f} |")
+        lines.append("")
+    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the benchmark; prints the numbers. Returns the exit code."""
+    """Run the benchmark; prints the tables, optionally writes ``--out``.json/.md. Returns the exit code."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--parts", type=int, default=8, help="parts per seed")
-    ap.add_argument("--seeds", type=int, nargs="+", default=[11, 22])
-    ap.add_argument("--data", default="/tmp/ffc-extraction-bench")
-    ap.add_argument("--realparts", default="/work/shared/realparts")
-    ap.add_argument("--no-real", action="store_true")
-    ap.add_argument("-v", "--verbose", action="store_true")
+    ap.add_argument("--dev", default=str(REPO / "benchmarks" / "realparts"),
+                    help="folder of hand-labelled maps of real parts (default benchmarks/realparts)")
+    ap.add_argument("--steps", default=str(REPO.parent / "shared" / "realparts"),
+                    help="folder of the real STEP files (default ../shared/realparts)")
+    ap.add_argument("--parts", type=int, default=8, help="generated parts per seed")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[11, 22, 33, 44, 55])
+    ap.add_argument("--data", default="/tmp/ffc-extraction-bench", help="where generated parts are cached")
+    ap.add_argument("--out", help="write OUT.json and OUT.md")
+    ap.add_argument("--no-survey", action="store_true", help="skip the survey of all real parts")
     args = ap.parse_args(argv)
-    _synthetic(args)
-    if not args.no_real:
-        _real(Path(args.realparts))
+    res: dict[str, Any] = {"command": "python benchmarks/extraction.py " + " ".join(argv if argv is not None else sys.argv[1:]),
+                           "machine": f"{platform.machine()}, {platform.python_version()}"}
+    res["dev"] = score_dev_set(Path(args.dev), Path(args.steps))
+    if res["dev"] is None:
+        print(f"real development set: no *.features.json in {args.dev}, skipped")
+    res["generated"] = score_generated(Path(args.data), args.seeds, args.parts)
+    steps = Path(args.steps)
+    res["survey"] = survey(steps) if steps.is_dir() and not args.no_survey else []
+    md = _markdown(res)
+    print(md)
+    if args.out:
+        out = Path(args.out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.with_suffix(".json").write_text(json.dumps(res, indent=1) + "\n")
+        out.with_suffix(".md").write_text(md + "\n")
     return 0
 
 

@@ -112,10 +112,7 @@ def _as_features(part, features: FeaturesLike) -> list[Feature]:
     if isinstance(features, str) and features == "auto":
         from ffc_cad.cad.extract import extract_features
 
-        feats = extract_features(part)
-        if not feats:
-            raise InputError("no protruding features found", part.path)
-        return feats
+        return extract_features(part)  # may be empty: a part without protrusions has nothing to classify
     if isinstance(features, FeatureMap):
         feats = list(features.features)
         features.validate_faces(part.n_faces)

@@ -70,6 +70,8 @@ def cmd_classify(args: argparse.Namespace) -> int:
     else:
         features = Path(args.features)
     report = api.classify(part, features, model=args.model, out_step=step_path)
+    if features == "auto" and not report.features:
+        print(f"{part}: no protruding features found; nothing to classify", file=sys.stderr)
     if args.report == "-":
         sys.stdout.write(report.to_json())
         if not args.quiet:
@@ -163,8 +165,8 @@ def cmd_extract(args: argparse.Namespace) -> int:
     part_path = Path(args.part)
     out = _out_path(args.out)
     feats = extract_features(load_part(part_path))
-    if not feats:
-        raise InputError("no protruding features found", part_path)
+    if not feats:  # a valid answer, not an error: the map is written empty
+        print(f"{part_path}: no protruding features found; the feature map is empty", file=sys.stderr)
     rel = os.path.relpath(part_path.resolve(), (out or Path.cwd()).resolve().parent) if out else str(part_path)
     fmap = FeatureMap(part=rel, features=feats)
     if out is None:

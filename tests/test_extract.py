@@ -182,3 +182,73 @@ def test_realparts_run_and_are_sane(realparts_dir: Path) -> None:
         assert len(faces) == len(set(faces))
         assert not det.base[np.array(faces, dtype=int) - 1].any()
         assert int(det.base.sum()) > 0
+
+
+def _faces_near_axis(part: CadPart, xy: tuple[float, float], r: float, skip_z: tuple[float, ...]) -> set[int]:
+    """Faces whose centre lies within ``r`` of the vertical axis through ``xy``, except planes at ``skip_z``."""
+    out = set()
+    for row in face_table(part):
+        x, y, z = row["centre_mm"]
+        if math.dist((x, y), xy) < r and not (row["surface"] == "plane" and min(abs(z - s) for s in skip_z) < 1e-6):
+            out.add(int(row["name"][4:]))
+    return out
+
+
+def test_bosses_against_walls_of_a_housing_are_found() -> None:
+    # an open box (3 mm walls) with a cored screw boss run into a corner (merged with two walls) and a
+    # free cored boss on the floor: neither may take a wall or the floor
+    box = bd.Box(100, 80, 40, align=_MIN) - bd.Pos(0, 0, 3) * bd.Box(94, 74, 40, align=_MIN)
+    corner, free = (42.0, 32.0), (-20.0, 0.0)
+    part = box + bd.Pos(*corner, 0) * bd.Cylinder(6, 36, align=_MIN) + bd.Pos(*free, 0) * bd.Cylinder(5, 20, align=_MIN)
+    for xy, z0 in ((corner, 10), (free, 8)):
+        part = part - bd.Pos(*xy, z0) * bd.Cylinder(2, 40, align=_MIN)
+    cad = CadPart.from_shape(part.wrapped)
+    found = {tuple(sorted(f.faces)) for f in extract_features(cad)}
+    want_corner = _faces_near_axis(cad, corner, 6.5, skip_z=(0.0, 3.0))
+    want_free = _faces_near_axis(cad, free, 5.5, skip_z=(0.0, 3.0))
+    assert len(want_corner) >= 4 and len(want_free) == 4  # side(s), top, hole, hole floor
+    assert found == {tuple(sorted(want_free)), tuple(sorted(want_corner))}
+
+
+def test_boss_on_a_pad_keeps_its_foot_blend() -> None:
+    # a drilled boss stands on a raised pad with a 2 mm fillet at its foot: the fillet is the boss's
+    # (the smaller of the two protrusions it joins), the pad is a feature of its own
+    plate = bd.Pos(0, 0, -6) * bd.Box(200, 140, 6, align=_MIN)
+    part = plate + bd.Box(80, 60, 8, align=_MIN) + bd.Pos(0, 0, 8) * bd.Cylinder(10, 25, align=_MIN)
+    part = part.fillet(2.0, [e for e in part.edges() if abs(e.center().Z - 8) < 1e-6 and e.geom_type == bd.GeomType.CIRCLE])
+    cad = CadPart.from_shape((part - bd.Cylinder(4, 100)).wrapped)
+    rows = face_table(cad)
+    boss = {int(r["name"][4:]) for r in rows if r["surface"] != "plane" or r["centre_mm"][2] > 30}
+    pad = {int(r["name"][4:]) for r in rows if r["surface"] == "plane" and (
+        abs(r["centre_mm"][2] - 8) < 1e-6 or (abs(r["centre_mm"][2] - 4) < 1e-6))}
+    assert len(boss) == 4 and len(pad) == 5  # torus fillet, wall, hole, top / pad top and four sides
+    assert sorted(tuple(sorted(f.faces)) for f in extract_features(cad)) == sorted([tuple(sorted(pad)), tuple(sorted(boss))])
+
+
+def test_extract_cli_writes_an_empty_map_for_a_part_without_features(tmp_path: Path) -> None:
+    import json
+    import subprocess
+
+    bd.export_step(bd.Box(40, 30, 20) - bd.Cylinder(5, 40), str(tmp_path / "block.step"))
+    out = tmp_path / "block.features.json"
+    res = subprocess.run([sys.executable, "-m", "ffc_cad", "extract", str(tmp_path / "block.step"), "--out", str(out)],
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert "no protruding features found" in res.stderr
+    assert json.loads(out.read_text())["features"] == []
+
+
+def test_labelled_real_parts_are_found(realparts_dir: Path) -> None:
+    """The committed hand-labelled real parts (benchmarks/holdout/realparts): recall >= 0.9 (Jaccard >= 0.5),
+    every labelled part gets proposals, no face twice."""
+    maps = sorted((Path(__file__).resolve().parents[1] / "benchmarks" / "holdout" / "realparts").glob("*.features.json"))
+    assert len(maps) >= 6
+    n_true = n_hit = 0
+    for fm in maps:
+        truth = load_feature_map(fm).features
+        found = extract_features(load_part(realparts_dir / Path(load_feature_map(fm).part).name))
+        faces = [n for f in found for n in f.faces]
+        assert found and len(faces) == len(set(faces)), fm.name
+        hit, _ = match_features(truth, found)
+        n_true, n_hit = n_true + len(truth), n_hit + sum(hit)
+    assert n_hit / n_true >= 0.9, (n_hit, n_true)
