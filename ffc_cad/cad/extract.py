@@ -282,6 +282,8 @@ class ExtractParams:
             fraction of its concave one (the skin of a bump near its foot, not a hole or a foot blend).
         boss_reach: an axial boss (rule 7) holds only faces within ``boss_reach`` times its outer radius
             of its axis.
+        boss_reach_other: ... and faces not on its axis (the flats that run it into a wall, its blends)
+            within this many radii.
         boss_min_sweep_deg: ... and its convex side faces must go at least this far round the axis (a
             boss standing against a wall is still more than half round; a convex fillet is a quarter).
         axis_tol_mm: coaxiality tolerance (CAD precision, not a feature size).
@@ -297,6 +299,7 @@ class ExtractParams:
     sharp_split_deg: float = SHARP_SPLIT_DEG
     saddle_convex_ratio: float = SADDLE_CONVEX_RATIO
     boss_reach: float = 4.0
+    boss_reach_other: float = 3.0
     boss_min_sweep_deg: float = 150.0
     axis_tol_mm: float = 0.05
 
@@ -338,7 +341,8 @@ def _coaxial(graph: FaceGraph, cand: np.ndarray, axis: np.ndarray, origin: np.nd
     return out
 
 
-def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractParams) -> list[np.ndarray]:
+def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractParams,
+                  base: np.ndarray) -> list[np.ndarray]:
     """Rule 7: bosses found from their axis among faces the region rules left in the body.
 
     A seed is a convex (outward) cylinder or cone face. The boss is grown from it over shared edges: a
@@ -346,10 +350,12 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
     axis, and it is coaxial (a split side, a bore, a round, a top or a hole floor normal to the axis), a
     tangent continuation (the flats that run a boss into a wall) or a blend. The base round a boss,
     the wall behind it and the floor it stands on reach further and stop the growth. A group is a boss
-    when it is cored (a hole parallel to the axis) or its convex sides go at least ``boss_min_sweep_deg`` round the
-    axis (a convex fillet does not),
-    it has a convex rim between two of its own faces (a top) and it meets the rest at a concave edge or
-    through a blend (it stands on something).
+    when it is cored (a hole parallel to the axis) or its convex sides go at least ``boss_min_sweep_deg``
+    round the axis (a convex fillet does not), it has a top (a convex rim between two of its own faces,
+    or a round: a tangent edge onto a convex face) and it meets the rest at a concave edge or through a
+    blend (it stands on something). Like every feature, it must be smaller (in area) than the body left
+    without it, and its extent within the size bounds. Seeds are tried smallest radius first, so that a
+    boss is found before the large convex skin it may stand on.
     """
     key = g.geometry
     e, kind = g.edges, g.kind
@@ -361,24 +367,40 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
     out: list[np.ndarray] = []
     seeds = [i for i in range(g.n_faces) if free[i] and g.surface[i] in ("cylinder", "cone")
              and key[i, 7] > 0 and g.curvature[i, 1] > 0 and len(g.points[i])]
-    for s in seeds:
+    radius = {i: float(_axis_distance(g.points[i], key[i, :3], key[i, 3:6]).max()) for i in seeds}
+    max_size = p.max_size_mm if p.max_size_mm is not None else np.inf
+    for s in sorted(seeds, key=lambda i: (radius[i], i)):
         if taken[s]:
             continue
         axis, origin = key[s, :3], key[s, 3:6]
-        r_out = float(_axis_distance(g.points[s], axis, origin).max())
+        r_out = radius[s]
         if r_out <= 0:
             continue
         reach = p.boss_reach * r_out
         coax = _coaxial(g, ~taken, axis, origin, p.axis_tol_mm)
+        # a plane normal to the axis is the boss's only as its top (the side lies below it: a plane the
+        # side rises above is the base the boss stands on) or inside its footprint (a hole's floor)
+        planes = np.flatnonzero(coax & ~np.isnan(g.plane[:, 0]))
+        cap_only = np.zeros(g.n_faces, bool)  # tops join only from a side or round on the axis
+        if len(planes):
+            side_h = g.points[s] @ g.plane[planes, :3].T  # (k, planes) heights of the seed along each normal
+            cap = side_h.max(axis=0) <= g.plane[planes, 3] + p.axis_tol_mm
+            inner = np.array([_axis_distance(g.points[i], axis, origin).max() <= r_out + p.axis_tol_mm for i in planes])
+            coax[planes[~(cap | inner)]] = False
+            cap_only[planes[cap & ~inner]] = True
+        revolving = coax & np.isnan(g.plane[:, 0])
         group, stack = {s}, [s]
         while stack:
             f = stack.pop()
             for o, k in nbr[f]:
                 if o in group or taken[o] or not len(g.points[o]):
                     continue
-                if _axis_distance(g.points[o], axis, origin).max() > reach:
+                far = _axis_distance(g.points[o], axis, origin).max()
+                if far > reach:
                     continue
-                if coax[o] or k == SMOOTH or blend[o]:
+                if cap_only[o] and not revolving[f]:
+                    continue
+                if coax[o] or ((k == SMOOTH or blend[o]) and far <= p.boss_reach_other * r_out):
                     group.add(o)
                     stack.append(o)
         fs = np.array(sorted(group))
@@ -391,9 +413,13 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
             continue
         inside = np.zeros(g.n_faces, bool)
         inside[fs] = True
-        rim = inside[e[:, 0]] & inside[e[:, 1]] & (kind == CONVEX)
         foot = (inside[e[:, 0]] ^ inside[e[:, 1]]) & (kind == CONCAVE)
-        if not rim.any() or not (foot.any() or blend[fs].any()):
+        # a top: a sharp convex rim, or a rounded one (a fully filleted forging has no sharp edge)
+        top = _sticks_out(g, fs, p.blend_min_curvature, blend, strict=True, ratio=p.saddle_convex_ratio)
+        if not top or not (foot.any() or blend[fs].any()):
+            continue
+        rest = base & (g.solid == g.solid[s]) & ~inside & ~taken
+        if not p.min_size_mm <= group_extent(g, fs) <= max_size or g.area[fs].sum() >= g.area[rest].sum():
             continue
         taken[fs] = True
         out.append(fs)
@@ -592,13 +618,9 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     free = in_solid.copy()
     for fs in kept:
         free[fs] = False
-    for fs in _axial_bosses(g, free, blend, p):
-        ext = group_extent(g, fs)
-        rest = base & (g.solid == g.solid[fs[0]])
-        rest[fs] = False
-        if p.min_size_mm <= ext <= max_size and g.area[fs].sum() < g.area[rest].sum():
-            kept.append(fs)
-            base[fs] = False
+    for fs in _axial_bosses(g, free, blend, p, base):
+        kept.append(fs)
+        base[fs] = False
     kept.sort(key=lambda fs: int(fs[0]))  # numbered by smallest face
     features = [Feature(f"feature-{k + 1}", tuple(int(i) + 1 for i in fs), None) for k, fs in enumerate(kept)]
     return ExtractionDetail(features, base, blend, region, rejected, g)
