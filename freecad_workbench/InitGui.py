@@ -34,7 +34,7 @@ class FFCWorkbench(FreeCADGui.Workbench):
     def ContextMenu(self, recipient):
         from ffc_workbench import commands
 
-        self.appendContextMenu("FFC", [c for c in commands.MENU if c != "Separator"][:6])
+        self.appendContextMenu("FFC", [c for c in commands.MENU if c != "Separator"][:10])
 
     def GetClassName(self):
         return "Gui::PythonWorkbench"

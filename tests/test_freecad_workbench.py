@@ -88,7 +88,8 @@ def test_package_metadata():
     assert wb.find("p:classname", ns).text == "FFCWorkbench"
     assert (WB / root.find("p:icon", ns).text).is_file()
     for cmd in ("ClassifySelection", "LabelBoss", "LabelRib", "LabelOther", "ExportTrainingSet", "Train",
-                "ChooseModel", "ExportLabeledStep", "ClearLabels", "ShowLegend"):
+                "ChooseModel", "ExportLabeledStep", "ClearLabels", "ShowLegend", "FindFeatures",
+                "NextFoundFeature", "SetFoundFeature", "ClassifyFound"):
         svg = WB / "Resources" / "icons" / f"FFC_{cmd}.svg"
         assert svg.is_file() and ET.parse(svg).getroot().tag.endswith("svg")
 
@@ -139,3 +140,29 @@ def test_freecad_gui_classify(fc_env, cli_model, tmp_path: Path):
     failed = [c for c in result["checks"] if not c["ok"]]
     assert not failed
     print(f"GUI classify took {result.get('classify_s')} s; labels {result.get('FFCLabels')}")
+
+
+@needs_cli
+@pytest.mark.skipif(not FREECAD.exists() or shutil.which("xvfb-run") is None,
+                    reason="needs /usr/bin/freecad and xvfb-run")
+def test_freecad_gui_find_features(fc_env, cli_model, tmp_path: Path):
+    """FFC_FindFeatures in the real GUI: ffc extract via QProcess, one neutral colour per proposed
+    feature, outlines, feature-by-feature selection, a group fixed from the selection, then
+    FFC_ClassifyFound; one undo step per command (gui_find_features_macro.py)."""
+    out = tmp_path / "gui-find"
+    shots = Path(os.environ.get("FFC_SCREENSHOT_DIR") or out)
+    shots.mkdir(parents=True, exist_ok=True)
+    fc_env.update(FFC_EXECUTABLE=str(FFC), QTWEBENGINE_DISABLE_SANDBOX="1", FFC_GUI_OUT=str(out),
+                  FFC_SCREENSHOT=str(shots / "find-features.png"))
+    fc_env.pop("QT_QPA_PLATFORM", None)
+    if cli_model:
+        fc_env["FFC_MODEL"] = cli_model
+    cmd = ["xvfb-run", "-a", "-s", "-screen 0 1600x1200x24", str(FREECAD),
+           str(WB / "tests" / "gui_find_features_macro.py")]
+    proc = subprocess.run(cmd, env=fc_env, capture_output=True, text=True, timeout=900)
+    result_file = out / "result.json"
+    result = json.loads(result_file.read_text()) if result_file.exists() else {}
+    log = (proc.stdout + proc.stderr)[-4000:]
+    assert proc.returncode == 0 and result.get("ok"), f"rc={proc.returncode} result={result}\n{log}"
+    assert not [c for c in result["checks"] if not c["ok"]]
+    assert len(result["checks"]) >= 12 and (shots / "find-features.png").stat().st_size > 0

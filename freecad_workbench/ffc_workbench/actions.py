@@ -11,6 +11,7 @@ import os
 
 import FreeCAD
 
+from ffc_workbench import found as F
 from ffc_workbench import labels as L
 from ffc_workbench import pipeline, prefs
 from ffc_workbench.selection import connected_groups
@@ -128,3 +129,38 @@ def export_labeled_step(obj, out_path: str, run=None, model: str | None = None):
         if f.label != lab:
             disagree.append(f"{f.id} [{','.join('Face%d' % n for n in g)}]: stored {lab}, classifier {f.label}")
     return result, disagree
+
+
+def find_features(obj, run=None, timeout: float | None = None) -> list[list[int]]:
+    """Run ``ffc extract`` on ``obj``; store the proposed groups (:mod:`.found`) and colour them for
+    review (one neutral colour each, faces outlined). Returns the groups (possibly none)."""
+    if not hasattr(obj, "Shape") or obj.Shape.isNull():
+        raise ValueError(f"{obj.Label} has no shape")
+    groups = pipeline.extract_shape(obj.Shape, run=run, timeout=timeout or prefs.timeout_s("extract"))
+    F.store_found(obj, groups)
+    F.apply_review_colours(obj, groups)
+    if not groups:
+        log(f"FFC: {obj.Label}: no protruding features found")
+    for k, g in enumerate(groups, start=1):
+        log(f"FFC: {obj.Label}: found feature {k}: {', '.join('Face%d' % n for n in g)}")
+    return groups
+
+
+def classify_found(obj, run=None, model: str | None = None, timeout: float | None = None):
+    """Classify the stored proposed groups of ``obj`` (each one feature, as reviewed); store labels,
+    colour by class. Returns ``(groups, ClassifyResult, report lines)``."""
+    groups = F.stored_found(obj)
+    if not groups:
+        raise ValueError(f"{obj.Label} has no found features (FFC > Find features first)")
+    model = model if model is not None else model_in_use()
+    result = pipeline.classify_shape(obj.Shape, groups, model=model, run=run,
+                                     timeout=timeout or prefs.timeout_s("classify"))
+    L.set_face_labels(obj, {n: f.label for f in result.features for n in f.faces})
+    check = L.check_labels(obj)
+    L.apply_colours(obj, check.valid)
+    lines = pipeline.summary_lines(obj.Label, result)
+    for ln in lines:
+        log("FFC: " + ln)
+    for p in check.problems:
+        warn("FFC: " + p)
+    return groups, result, lines

@@ -9,6 +9,7 @@ import FreeCAD
 import FreeCADGui
 
 from ffc_workbench import actions, legend, messages, prefs
+from ffc_workbench import found as F
 from ffc_workbench import labels as L
 from ffc_workbench.runner import FFCRunError
 from ffc_workbench.selection import selected_faces
@@ -71,6 +72,141 @@ class ClassifySelection:
                     actions.classify_object(obj, faces)
         except Exception as exc:  # noqa: BLE001
             _fail("Classify", exc)
+            return
+        FreeCADGui.Selection.clearSelection()
+        _refresh_legend()
+
+
+def _shape_objects():
+    """The selected objects with a shape, else the active document's only one."""
+    objs = _selected_objects()
+    if objs:
+        return objs
+    doc = FreeCAD.ActiveDocument
+    cand = [o for o in (doc.Objects if doc else []) if hasattr(o, "Shape") and not o.Shape.isNull()
+            and getattr(o, "Visibility", True)]
+    return cand[:1] if len(cand) == 1 else []
+
+
+class _Review:
+    """Which proposed feature is selected: (document name, object name, index)."""
+
+    current: tuple[str, str, int] | None = None
+
+    @classmethod
+    def select(cls, obj, index: int) -> list[int]:
+        groups = F.stored_found(obj)
+        if not groups:
+            return []
+        index %= len(groups)
+        cls.current = (obj.Document.Name, obj.Name, index)
+        FreeCADGui.Selection.clearSelection()
+        for n in groups[index]:
+            FreeCADGui.Selection.addSelection(obj.Document.Name, obj.Name, f"Face{n}")
+        actions.log(f"FFC: {obj.Label}: feature {index + 1} of {len(groups)} selected "
+                    f"({len(groups[index])} faces)")
+        return groups[index]
+
+    @classmethod
+    def current_object(cls):
+        if cls.current is None:
+            return None, -1
+        doc = FreeCAD.getDocument(cls.current[0]) if cls.current[0] in FreeCAD.listDocuments() else None
+        obj = doc.getObject(cls.current[1]) if doc else None
+        return (obj, cls.current[2]) if obj is not None else (None, -1)
+
+
+class FindFeatures:
+    def GetResources(self):
+        return {"Pixmap": icon("FFC_FindFeatures"), "MenuText": "Find features",
+                "ToolTip": "Propose the protrusions (bosses, ribs, pads...) of the selected object with ffc "
+                           "extract: each proposed feature gets its own neutral colour and is selected in "
+                           "turn (Next found feature), to be fixed before Classify found features"}
+
+    def IsActive(self):
+        return FreeCAD.ActiveDocument is not None and bool(_shape_objects())
+
+    def Activated(self):
+        objs = _shape_objects()
+        if not objs:
+            messages.warning("Find features", "Select a Part object first.")
+            return
+        found = {}
+        try:
+            with actions.transaction(objs[0].Document, "FFC find features"):
+                for obj in objs:
+                    found[obj.Name] = actions.find_features(obj)
+        except Exception as exc:  # noqa: BLE001
+            _fail("Find features", exc)
+            return
+        first = next((o for o in objs if found.get(o.Name)), None)
+        if first is None:
+            FreeCADGui.Selection.clearSelection()
+            messages.info("Find features", "No protruding features found.")
+            return
+        _Review.select(first, 0)
+
+
+class NextFoundFeature:
+    def GetResources(self):
+        return {"Pixmap": icon("FFC_NextFoundFeature"), "MenuText": "Next found feature",
+                "ToolTip": "Select the faces of the next proposed feature (Find features)"}
+
+    def IsActive(self):
+        obj, _ = _Review.current_object()
+        return obj is not None and bool(F.stored_found(obj))
+
+    def Activated(self):
+        obj, k = _Review.current_object()
+        if obj is not None:
+            _Review.select(obj, k + 1)
+
+
+class SetFoundFeature:
+    def GetResources(self):
+        return {"Pixmap": icon("FFC_SetFoundFeature"), "MenuText": "Set found feature from selection",
+                "ToolTip": "Replace the proposed feature under review by the selected faces (add or remove "
+                           "faces with Ctrl+click first)"}
+
+    def IsActive(self):
+        obj, _ = _Review.current_object()
+        return obj is not None and _has_face_selection()
+
+    def Activated(self):
+        obj, k = _Review.current_object()
+        sel = [faces for o, faces in _selection() if obj is not None and o.Name == obj.Name]
+        if obj is None or not sel:
+            messages.warning("Set found feature", "Select faces of the object under review.")
+            return
+        try:
+            with actions.transaction(obj.Document, "FFC set found feature"):
+                groups = F.replace_group(obj, k, sel[0])
+                F.apply_review_colours(obj, groups)
+        except Exception as exc:  # noqa: BLE001
+            _fail("Set found feature", exc)
+            return
+        actions.log(f"FFC: {obj.Label}: feature {k + 1} is now {', '.join('Face%d' % n for n in groups[k])}")
+
+
+class ClassifyFound:
+    def GetResources(self):
+        return {"Pixmap": icon("FFC_ClassifyFound"), "MenuText": "Classify found features",
+                "ToolTip": "Classify every proposed feature (as reviewed) with ffc and colour them by class"}
+
+    def IsActive(self):
+        return any(F.stored_found(o) for o in _shape_objects() or [_Review.current_object()[0]] if o is not None)
+
+    def Activated(self):
+        objs = [o for o in (_shape_objects() or [_Review.current_object()[0]]) if o is not None and F.stored_found(o)]
+        if not objs:
+            messages.warning("Classify found features", "Run Find features first.")
+            return
+        try:
+            with actions.transaction(objs[0].Document, "FFC classify"):
+                for obj in objs:
+                    actions.classify_found(obj)
+        except Exception as exc:  # noqa: BLE001
+            _fail("Classify found features", exc)
             return
         FreeCADGui.Selection.clearSelection()
         _refresh_legend()
@@ -295,6 +431,10 @@ class ShowLegend:
 
 COMMANDS = {
     "FFC_ClassifySelection": ClassifySelection(),
+    "FFC_FindFeatures": FindFeatures(),
+    "FFC_NextFoundFeature": NextFoundFeature(),
+    "FFC_SetFoundFeature": SetFoundFeature(),
+    "FFC_ClassifyFound": ClassifyFound(),
     "FFC_LabelBoss": LabelFaces("boss"),
     "FFC_LabelRib": LabelFaces("rib"),
     "FFC_LabelOther": LabelFaces("other"),
@@ -307,9 +447,11 @@ COMMANDS = {
     "FFC_ShowLegend": ShowLegend(),
 }
 
-TOOLBAR = ["FFC_ClassifySelection", "FFC_LabelBoss", "FFC_LabelRib", "FFC_LabelOther", "FFC_ClearLabels",
+TOOLBAR = ["FFC_FindFeatures", "FFC_NextFoundFeature", "FFC_SetFoundFeature", "FFC_ClassifyFound",
+           "FFC_ClassifySelection", "FFC_LabelBoss", "FFC_LabelRib", "FFC_LabelOther", "FFC_ClearLabels",
            "FFC_ShowLegend"]
-MENU = ["FFC_ClassifySelection", "Separator", "FFC_LabelBoss", "FFC_LabelRib", "FFC_LabelOther",
+MENU = ["FFC_FindFeatures", "FFC_NextFoundFeature", "FFC_SetFoundFeature", "FFC_ClassifyFound", "Separator",
+        "FFC_ClassifySelection", "Separator", "FFC_LabelBoss", "FFC_LabelRib", "FFC_LabelOther",
         "FFC_ClearLabels", "FFC_CheckLabels", "Separator", "FFC_ExportTrainingSet", "FFC_Train",
         "FFC_ChooseModel", "Separator", "FFC_ExportLabeledStep", "FFC_ShowLegend"]
 

@@ -1,4 +1,4 @@
-"""The workbench side of ``ffc classify`` / ``ffc faces`` / ``ffc train`` (no GUI code here).
+"""The workbench side of ``ffc classify`` / ``ffc extract`` / ``ffc faces`` / ``ffc train`` (no GUI code here).
 
 ``classify_object`` exports the object's shape with ``Shape.exportBrep`` (so FreeCAD and the CLI
 number the same faces), writes an ``ffc-features/1`` map, runs the CLI and validates the
@@ -142,6 +142,37 @@ def classify_shape(shape, groups: list[list[int]], model: str | None = None, out
         if out_step and not os.path.isfile(out_step):
             raise runner.FFCRunError(f"ffc reported success but wrote no labelled STEP ({out_step}).")
         return ClassifyResult(feats, report, report_path, res.elapsed_s, out_step)
+    finally:
+        if keep_dir is None:
+            shutil.rmtree(work, ignore_errors=True)
+
+
+def extract_shape(shape, run=None, timeout: float = 900, keep_dir: str | None = None) -> list[list[int]]:
+    """The feature groups ``ffc extract`` proposes for ``shape``: lists of 1-based face numbers.
+
+    The map is checked: ``ffc-features/1``, every face a ``FaceN`` of the shape, no face twice. An empty
+    list is a valid answer (a part without protrusions).
+    """
+    run = run or runner.run
+    work = keep_dir or _workdir("ffc-extract-")
+    try:
+        os.makedirs(work, exist_ok=True)
+        part = export_brep(shape, os.path.join(work, "part.brep"))
+        out = os.path.join(work, "part.features.json")
+        run(["extract", part, "--out", out], timeout)
+        data = runner.load_json(out, "feature map")
+        if not isinstance(data, dict) or data.get("format") != FEATURES_FORMAT or not isinstance(
+                data.get("features"), list):
+            raise runner.FFCRunError(f"ffc extract wrote no {FEATURES_FORMAT} feature map.")
+        n_faces = len(shape.Faces)
+        groups, seen = [], set()
+        for f in data["features"]:
+            faces = [_face_no(n) for n in (f.get("faces") or [])] if isinstance(f, dict) else []
+            if not faces or any(n > n_faces or n in seen for n in faces):
+                raise runner.FFCRunError(f"ffc extract proposed a bad face group: {f!r:.200}")
+            seen.update(faces)
+            groups.append(sorted(faces))
+        return groups
     finally:
         if keep_dir is None:
             shutil.rmtree(work, ignore_errors=True)

@@ -39,6 +39,6 @@ def set_model(path: str) -> None:
 
 def timeout_s(kind: str) -> int:
     """Time limit of one CLI run: ``ClassifyTimeout`` (default 900 s), ``TrainTimeout`` (3600 s),
-    ``FacesTimeout`` (120 s)."""
-    defaults = {"classify": 900, "train": 3600, "faces": 120}
+    ``FacesTimeout`` (120 s), ``ExtractTimeout`` (900 s)."""
+    defaults = {"classify": 900, "train": 3600, "faces": 120, "extract": 900}
     return max(5, get_int(kind.capitalize() + "Timeout", defaults.get(kind, 900)))

@@ -249,7 +249,7 @@ def run_gui(args: list[str], timeout: float, title: str = "FFC", text: str = "Ru
 
 
 _TEXTS = {"classify": "Classifying features with ffc...", "train": "Training a model with ffc train...",
-          "faces": "Reading faces with ffc..."}
+          "faces": "Reading faces with ffc...", "extract": "Finding features with ffc extract..."}
 
 
 def run(args: list[str], timeout: float, title: str = "FFC", text: str | None = None) -> RunResult:
