@@ -128,10 +128,14 @@ def score_dev_set(dev: Path, steps: Path) -> dict[str, Any] | None:
     rows, missing = [], []
     for fm in maps:
         step = _resolve_part(fm, steps)
+        n = len(load_feature_map(fm).features)
         if not step.is_file():
-            missing.append(fm.name)
+            missing.append({"map": fm.name, "features": n, "problem": "part file not found"})
             continue
-        rows.append(score_part(step, load_feature_map(fm).features))
+        try:
+            rows.append(score_part(step, load_feature_map(fm).features))
+        except InputError as exc:  # e.g. a surface model the reader does not load yet
+            missing.append({"map": fm.name, "features": n, "problem": str(exc).split(": ")[-1]})
     return {"folder": str(dev), "rows": rows, "missing_parts": missing, "total": _totals(rows)}
 
 
@@ -182,13 +186,16 @@ def _markdown(res: dict[str, Any]) -> str:
     if dev:
         t = dev["total"]
         lines += [f"## Real development set ({dev['folder']})", "",
-                  f"**Recall {t['recall']:.3f}** ({t['true_hit']}/{t['n_true']} labelled features, {t['parts']} parts); "
+                  f"**Recall {t['recall']:.3f}** ({t['true_hit']}/{t['n_true']} labelled features of {t['parts']} "
+                  f"parts read; {sum(m['features'] for m in dev['missing_parts'])} more on parts not read); "
                   f"exact face sets {t['exact']}/{t['n_true']}; {t['n_found']} proposals, {t['found_hit']} of them "
                   f"match a label (labels need not cover every protrusion, so this is no precision).", "",
                   "| part | faces | labelled | found | recall | proposals | s |", "|---|---|---|---|---|---|---|"]
         for r in dev["rows"]:
             lines.append(f"| {r['part']} | {r['n_faces']} | {r['n_true']} | {r['true_hit']} | "
                          f"{r['true_hit'] / max(r['n_true'], 1):.2f} | {r['n_found']} | {r['seconds']:.2f} |")
+        for m in dev["missing_parts"]:
+            lines.append(f"| {m['map']} | - | {m['features']} | not scored: {m['problem']} | | | |")
         lines += ["", "Recall by label: " + ", ".join(f"{k} {h}/{n}" for k, (h, n) in t["recall_by_label"].items()), ""]
         misses = [(r["part"], m) for r in dev["rows"] for m in r["misses"]]
         if misses:

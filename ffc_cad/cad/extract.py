@@ -353,7 +353,8 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
     when it is cored (a hole parallel to the axis) or its convex sides go at least ``boss_min_sweep_deg``
     round the axis (a convex fillet does not), it has a top (a convex rim between two of its own faces,
     or a round: a tangent edge onto a convex face) and it meets the rest at a concave edge or through a
-    blend (it stands on something). Like every feature, it must be smaller (in area) than the body left
+    blend (it stands on something). A boss whose top is already another boss's (the second eye of a
+    lug, a plate round two holes) is merged with it. Like every feature, it must be smaller (in area) than the body left
     without it, and its extent within the size bounds. Seeds are tried smallest radius first, so that a
     boss is found before the large convex skin it may stand on.
     """
@@ -364,6 +365,7 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         nbr[a].append((b, k))
         nbr[b].append((a, k))
     taken = ~free
+    owner = np.full(g.n_faces, -1)  # which accepted boss holds a face
     out: list[np.ndarray] = []
     seeds = [i for i in range(g.n_faces) if free[i] and g.surface[i] in ("cylinder", "cone")
              and key[i, 7] > 0 and g.curvature[i, 1] > 0 and len(g.points[i])]
@@ -377,7 +379,7 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         if r_out <= 0:
             continue
         reach = p.boss_reach * r_out
-        coax = _coaxial(g, ~taken, axis, origin, p.axis_tol_mm)
+        coax = _coaxial(g, free, axis, origin, p.axis_tol_mm)  # taken faces stay out of the growth below
         # a plane normal to the axis is the boss's only as its top (the side lies below it: a plane the
         # side rises above is the base the boss stands on) or inside its footprint (a hole's floor)
         planes = np.flatnonzero(coax & ~np.isnan(g.plane[:, 0]))
@@ -390,9 +392,13 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
             cap_only[planes[cap & ~inner]] = True
         revolving = coax & np.isnan(g.plane[:, 0])
         group, stack = {s}, [s]
+        caps: list[int] = []  # the boss lies below each of its tops: nothing beyond one joins
+        join: set[int] = set()  # earlier bosses whose top this one shares (two eyes of one lug)
         while stack:
             f = stack.pop()
             for o, k in nbr[f]:
+                if owner[o] >= 0 and cap_only[o] and revolving[f]:
+                    join.add(int(owner[o]))
                 if o in group or taken[o] or not len(g.points[o]):
                     continue
                 far = _axis_distance(g.points[o], axis, origin).max()
@@ -400,10 +406,16 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
                     continue
                 if cap_only[o] and not revolving[f]:
                     continue
+                if caps and (g.points[o] @ g.plane[caps, :3].T > g.plane[caps, 3] + p.axis_tol_mm).any():
+                    continue
                 if coax[o] or ((k == SMOOTH or blend[o]) and far <= p.boss_reach_other * r_out):
                     group.add(o)
                     stack.append(o)
+                    if cap_only[o]:
+                        caps.append(o)
         fs = np.array(sorted(group))
+        for j in sorted(join):
+            fs = np.union1d(fs, out[j])
         sides = fs[coax[fs] & (key[fs, 7] > 0) & np.isin(np.array(g.surface)[fs], ("cylinder", "cone"))]
         # cored: a bore or hole parallel to the axis (not always on it: the round of a corner boss is
         # centred off its screw hole)
@@ -422,8 +434,11 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         if not p.min_size_mm <= group_extent(g, fs) <= max_size or g.area[fs].sum() >= g.area[rest].sum():
             continue
         taken[fs] = True
+        for j in join:
+            out[j] = np.zeros(0, int)
+        owner[fs] = len(out)
         out.append(fs)
-    return out
+    return [fs for fs in out if len(fs)]
 
 
 def _sweep_deg(points: np.ndarray, axis: np.ndarray, origin: np.ndarray) -> float:
