@@ -219,9 +219,21 @@ def classify(
     if features is None:
         raise InputError("no features given: name the faces of each feature (a feature map)", cad.path)
     feats = _as_features(cad, features)
-    described = describe_part_features(cad.path or Path("<shape>"), feats, params, part=cad)
+    skipped: list[dict] = []
+    if isinstance(features, str) and features == "auto":
+        # a proposed feature that cannot be described (e.g. too large to mesh in time) is reported and
+        # left out: the user did not choose it, and the part's other features are still labelled
+        described = []
+        for f in feats:
+            try:
+                described += describe_part_features(cad.path or Path("<shape>"), [f], params, part=cad)
+            except InputError as exc:
+                skipped.append({"id": f.id, "faces": f.face_names, "reason": str(exc).split(": ", 1)[-1]})
+    else:
+        described = describe_part_features(cad.path or Path("<shape>"), feats, params, part=cad)
     report = ClassificationReport(
-        str(cad.path) if cad.path else "<shape>", model_summary(clf, source), _results(described, clf)
+        str(cad.path) if cad.path else "<shape>", model_summary(clf, source), _results(described, clf),
+        skipped=skipped,
     )
     if out_step is not None:
         write_labels(cad, report, out_step)

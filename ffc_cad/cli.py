@@ -70,8 +70,10 @@ def cmd_classify(args: argparse.Namespace) -> int:
     else:
         features = Path(args.features)
     report = api.classify(part, features, model=args.model, out_step=step_path)
-    if features == "auto" and not report.features:
+    if features == "auto" and not report.features and not report.skipped:
         print(f"{part}: no protruding features found; nothing to classify", file=sys.stderr)
+    for s in report.skipped:
+        print(f"warning: {part}: {s['id']} not classified: {s['reason']}", file=sys.stderr)
     if args.report == "-":
         sys.stdout.write(report.to_json())
         if not args.quiet:

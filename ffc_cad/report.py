@@ -69,6 +69,8 @@ class ClassificationReport:
     model: dict[str, Any]
     features: list[FeatureResult] = field(default_factory=list)
     labeled_step: str | None = None
+    #: extracted features (``--features auto``) that could not be described: ``{"id", "faces", "reason"}``
+    skipped: list[dict[str, Any]] = field(default_factory=list)
 
     def labels(self) -> dict[str, str]:
         """``{feature id: label}``."""
@@ -84,6 +86,8 @@ class ClassificationReport:
         }
         if self.labeled_step:
             out["labeled_step"] = self.labeled_step
+        if self.skipped:
+            out["skipped"] = list(self.skipped)
         return out
 
     def to_json(self) -> str:
