@@ -354,8 +354,8 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
     round the axis (a convex fillet does not), it has a top (a convex rim between two of its own faces,
     or a round: a tangent edge onto a convex face) and it meets the rest at a concave edge or through a
     blend (it stands on something). A boss whose top is already another boss's (the second eye of a
-    lug, a plate round two holes) is merged with it. Like every feature, it must be smaller (in area) than the body left
-    without it, and its extent within the size bounds. Seeds are tried smallest radius first, so that a
+    lug, a plate round two holes) is merged with it. Like every feature, it must be smaller (in area) than
+    the body left without it and than ``body_area_fraction`` of its solid, its extent within the bounds. Seeds are tried smallest radius first, so that a
     boss is found before the large convex skin it may stand on.
     """
     key = g.geometry
@@ -431,7 +431,9 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         if not top or not (foot.any() or blend[fs].any()):
             continue
         rest = base & (g.solid == g.solid[s]) & ~inside & ~taken
-        if not p.min_size_mm <= group_extent(g, fs) <= max_size or g.area[fs].sum() >= g.area[rest].sum():
+        area = g.area[fs].sum()
+        if not p.min_size_mm <= group_extent(g, fs) <= max_size or area >= g.area[rest].sum() \
+                or area > p.body_area_fraction * g.area[g.solid == g.solid[s]].sum():
             continue
         taken[fs] = True
         for j in join:
@@ -496,6 +498,25 @@ def _blend_links(g: FaceGraph, side: np.ndarray, region: np.ndarray, owners: np.
     # that is not its owner, except a concave edge to a region that does not protrude (a hole's floor)
     contested = (side[a] & side[b]) | ((side[a] | side[b]) & (nc | protruding[a] | protruding[b]))
     return ~contested | (unit[a] == unit[b])
+
+
+def _region_contacts(g: FaceGraph, region: np.ndarray) -> dict[int, set[int]]:
+    """Regions each region touches: across a (concave) edge, or through a blend face both touch."""
+    out: dict[int, set[int]] = {int(r): set() for r in np.unique(region[region >= 0])}
+    via: dict[int, set[int]] = {}
+    for a, b in g.edges.tolist():
+        ra, rb = int(region[a]), int(region[b])
+        if ra >= 0 and rb >= 0 and ra != rb:
+            out[ra].add(rb)
+            out[rb].add(ra)
+        elif ra < 0 <= rb:
+            via.setdefault(a, set()).add(rb)
+        elif rb < 0 <= ra:
+            via.setdefault(b, set()).add(ra)
+    for regs in via.values():
+        for r in regs:
+            out[r] |= regs - {r}
+    return out
 
 
 def _group(g: FaceGraph, base0: np.ndarray, blend: np.ndarray, solid_face: np.ndarray, region: np.ndarray,
@@ -610,9 +631,11 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     base |= _on_base_surface(g, base, solid_face & ~base, tol_mm=0.01)  # CAD precision, not feature size
 
     # rules 5-6, then peel: a group as big as a good share of its solid (or as wide as it, over several
-    # regions) is the body of a shell whose skins the concave edges cut into regions; its largest region
-    # joins the body and the grouping is redone, until every group is smaller than what it stands on
+    # regions) is the body of a shell whose skins the concave edges cut into regions; the region that
+    # touches most others (the shell carries the features; a feature touches little but its base) joins
+    # the body and the grouping is redone, until every group is smaller than what it stands on
     solid_ext = {int(s): group_extent(g, np.flatnonzero(g.solid == s)) for s in solid_area}
+    contacts = _region_contacts(g, region)
     while True:
         base_full, kept, rejected = _group(g, base, blend, solid_face, region, region_faces, p, max_size)
         peel = []
@@ -623,7 +646,8 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
                 continue
             if g.area[fs].sum() > p.body_area_fraction * solid_area[s] \
                     or group_extent(g, fs) > p.body_extent_fraction * solid_ext[s]:
-                peel.append(regs[np.argmax([g.area[region == r].sum() for r in regs])])
+                # the region that carries most of the others (most neighbours), then the largest
+                peel.append(max(regs, key=lambda r: (len(contacts[r]), g.area[region == r].sum(), -r)))
         if not peel:
             break
         base[np.isin(region, peel)] = True
