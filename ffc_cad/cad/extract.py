@@ -607,8 +607,17 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     in_solid = g.solid >= 0  # free faces (construction surfaces, PMI) are never features
     blend = _blend_faces(g, p.blend_min_curvature, fext, p.blend_min_turn_deg, p.saddle_convex_ratio) & in_solid
     solid_face = in_solid & ~blend
-    sharp_or_smooth = g.edges[g.kind != CONCAVE] if len(g.edges) else g.edges
+    # a seam between two faces of one plane (kept by the CAD system where a block was fused flush with a
+    # wall) is where a lug meets the wall it continues, so it does not join regions
+    a_, b_ = g.edges[:, 0], g.edges[:, 1]
+    seam = (g.kind == SMOOTH) & ~np.isnan(g.plane[a_, 0]) & ~np.isnan(g.plane[b_, 0]) \
+        & (np.abs(g.plane[a_] - g.plane[b_]).max(axis=1) < 1e-6 * (1 + np.abs(g.plane[a_, 3])))
+    sharp_or_smooth = g.edges[(g.kind != CONCAVE) & ~seam] if len(g.edges) else g.edges
     region = _components(n, sharp_or_smooth, solid_face)
+    convex_e = g.kind == CONVEX
+    protrudes = np.zeros(n, bool)  # faces of regions with a convex edge of their own
+    same_r = (region[a_] == region[b_]) & (region[a_] >= 0) & convex_e
+    protrudes[region >= 0] = np.isin(region[region >= 0], region[a_[same_r]])
     max_size = p.max_size_mm if p.max_size_mm is not None else np.inf
 
     base = np.zeros(n, bool)
@@ -628,7 +637,7 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
         cand = np.flatnonzero(region_solid == s)
         if not any(base[region_faces[c][0]] for c in cand):
             base[region_faces[cand[np.argmax(region_area[cand])]]] = True  # argmax: first on ties
-    base |= _on_base_surface(g, base, solid_face & ~base, tol_mm=0.01)  # CAD precision, not feature size
+    base |= _on_base_surface(g, base, solid_face & ~base & ~protrudes, tol_mm=0.01)  # CAD precision
 
     # rules 5-6, then peel: a group as big as a good share of its solid (or as wide as it, over several
     # regions) is the body of a shell whose skins the concave edges cut into regions; the region that
@@ -651,7 +660,7 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
         if not peel:
             break
         base[np.isin(region, peel)] = True
-        base |= _on_base_surface(g, base, solid_face & ~base, tol_mm=0.01)
+        base |= _on_base_surface(g, base, solid_face & ~base & ~protrudes, tol_mm=0.01)
     base = base_full
     # rule 7: bosses the region rules left in the body (against walls, merged into a shell's skin)
     free = in_solid.copy()
