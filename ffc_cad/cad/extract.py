@@ -520,9 +520,11 @@ def _region_contacts(g: FaceGraph, region: np.ndarray) -> dict[int, set[int]]:
 
 
 def _group(g: FaceGraph, base0: np.ndarray, blend: np.ndarray, solid_face: np.ndarray, region: np.ndarray,
-           region_faces: list[np.ndarray], p: ExtractParams, max_size: float
+           region_faces: list[np.ndarray], p: ExtractParams, max_size: float, seam: np.ndarray
            ) -> tuple[np.ndarray, list[np.ndarray], list[tuple[tuple[int, ...], float, str]]]:
     """Rules 5-6 for a given body: blends to their owners, feature components, the size/stick-out tests.
+
+    ``seam``: (m,) edges between two faces of one plane; they never join two faces into one feature.
 
     Returns:
         (base faces, kept groups (0-based face arrays), rejected groups as (faces, extent, reason)).
@@ -559,7 +561,7 @@ def _group(g: FaceGraph, base0: np.ndarray, blend: np.ndarray, solid_face: np.nd
     for fs in region_faces:
         if not base[fs[0]] and _sticks_out(g, fs, p.blend_min_curvature, blend, ratio=p.saddle_convex_ratio):
             protruding[fs] = True
-    link = _blend_links(g, side, region, feature_side & ~blend & ~base, protruding)
+    link = _blend_links(g, side, region, feature_side & ~blend & ~base, protruding) & ~seam
     comp = _split_touching(g, feature_side & ~base, region, protruding, blend, p, link)
     groups = [np.flatnonzero(comp == c) for c in dict.fromkeys(comp.tolist()) if c >= 0]
     rejected: list[tuple[tuple[int, ...], float, str]] = []
@@ -646,7 +648,7 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     solid_ext = {int(s): group_extent(g, np.flatnonzero(g.solid == s)) for s in solid_area}
     contacts = _region_contacts(g, region)
     while True:
-        base_full, kept, rejected = _group(g, base, blend, solid_face, region, region_faces, p, max_size)
+        base_full, kept, rejected = _group(g, base, blend, solid_face, region, region_faces, p, max_size, seam)
         peel = []
         for fs in kept:
             s = int(g.solid[fs[0]])
