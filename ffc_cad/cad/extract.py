@@ -1,29 +1,51 @@
-"""Automatic extraction of protrusion features (bosses, ribs, pads, domes...) as face groups.
+"""Automatic extraction of protrusion features (bosses, ribs, pads, lugs, domes...) as face groups.
 
 A human labels a protrusion with ALL its faces (walls, top, hole, its own fillets and the blend at its
-foot) and never the base surface it stands on. The method reproduces that from the B-rep topology:
+foot) and never the base surface it stands on. The method reproduces that from the B-rep topology and
+geometry; every setting is a field of :class:`ExtractParams` (named in brackets below).
 
-1. Face graph (:mod:`ffc_cad.cad.adjacency`): shared edges classified CONVEX / CONCAVE / SMOOTH, faces'
-   signed curvatures.
-2. *Blend-like* faces: faces whose concave curvature dominates (blending fillets, holes, bores). They
-   separate a protrusion from its base without a sharp edge (the blend is tangent on both sides), so
-   they are set aside first.
-3. *Regions*: connected components of the other faces over non-concave edges. A protrusion meets its
-   base along a concave loop (a sharp foot or a blend), so it never shares a region with the base,
-   while a plate, block or bracket body is one region: its faces connect around its convex edges.
-4. *Base*: per solid, the region of largest area, plus every region wider than ``max_size_mm``,
-   plus faces lying on the same analytic surface as a base face (the floor inside a ring is the base
-   surface split by the ring, not part of the ring).
-5. Blend-like faces touching a protrusion's own face belong to it (foot blends, holes), and so do
-   blends tangent to those (a chain of fillets round the end of a rib); all other blends are the
-   body's (internal fillets, bores, the inner skin of a shell).
-6. Features: connected components (any edge) of the remaining faces, split where two protrusions
-   run into each other (sharp concave edges from a protruding region to another region: a rib ending
-   against a boss); pieces that stick out nowhere after the cut are merged back.
-   A component is kept when its extent (the diameter of its boundary points, so independent of the
-   part's orientation) lies in ``[min_size_mm, max_size_mm]``, when it sticks out (a convex edge or a
-   convex face: a pocket floor or a blind hole has neither) and when its area is below that of the
-   body (else it is the body, e.g. the inside of a moulded shell).
+1. Face graph (:mod:`ffc_cad.cad.adjacency`): shared edges CONVEX / CONCAVE / SMOOTH (normals closer
+   than [smooth_deg]), signed principal curvatures, analytic surface keys (plane, cylinder, cone,
+   sphere, torus: axis, radius, side).
+2. *Blends*: concave-dominant faces (more concave than [blend_min_curvature]) whose curvature turns
+   the normal by at least [blend_min_turn_deg] across the face (curvature x extent): fillets, holes,
+   bores; not the gently curved floor of a moulded shell. Saddle patches tangent to a blend are blend
+   corners. Blends separate a protrusion from its base without a sharp edge, so they are set aside.
+3. *Regions*: connected components of the other faces over convex and tangent edges, except a seam
+   between two faces of one plane (a lug fused flush with a wall keeps that seam). A protrusion meets
+   its base along a concave loop, so it never shares a region with it.
+4. *Body*: the regions holding more than [body_area_fraction] of their solid's area (or wider than
+   [max_size_mm], when set), plus faces on the same analytic surface as a body face unless their
+   region protrudes (the floor inside a ring is the body split by the ring); a solid without such a
+   region starts from its largest one.
+5. Blends touching a feature's face across a tangent or convex edge are feature blends (feet, holes;
+   a curved surface met at a sharp concave edge is what the feature stands on), and so are tangent
+   chains of them. A blend between two protrusions belongs to the smaller one (a boss's foot blend on
+   a pad is the boss's) and joins only its owner. All other blends are the body's.
+6. *Features*: connected components of the remaining faces, split where two protrusions run into each
+   other (concave edges sharper than [sharp_split_deg] between protruding regions; pieces that stick
+   out nowhere are merged back). A component is kept when its extent (diameter of its boundary points:
+   orientation-free) lies in [min_size_mm, max_size_mm], when it sticks out (a convex edge, or a
+   convex face: a saddle counts when its convex curvature is [saddle_convex_ratio] of its concave
+   one; a pocket floor or a blind hole has neither) and when it is smaller than the body. *Peeling*:
+   a component of several regions that holds more than [body_area_fraction] of its solid's area or
+   spans more than [body_extent_fraction] of its extent is the body of a shell cut into regions by
+   concave edges: the region touching most others joins the body and rules 5-6 are redone.
+7. *Axial bosses*, among the faces left in the body (bosses against walls, at the junction of walls,
+   merged into a shell's skin, the eyes of forged levers): a convex cylinder or cone face seeds a boss,
+   smallest radius first; it grows over faces within [boss_reach] radii of its axis that are on the
+   axis (split sides, rounds, bores, tops normal to the axis that the side lies below, hole floors),
+   or tangent or blend faces within [boss_reach_other] radii (the flats that run it into a wall, its
+   foot blends), never beyond one of its tops. It is a boss when cored (a hole parallel to the axis)
+   or going at least [boss_min_sweep_deg] round the axis, when it has a top (a convex rim or a round)
+   and a foot (a concave edge or a blend), and when it is within the size bounds, smaller than the body
+   left without it and than [body_area_fraction] of its solid. Bosses that share a top merge (a lug
+   with two eyes). Coaxiality uses [axis_tol_mm] (CAD precision).
+
+Cost: the graph is built once (a few OCCT evaluations per face and edge); the rules are sparse-graph
+components (SciPy) and array operations over faces and edges; peeling repeats them at most once per
+region and the axial growth visits each face's neighbours once per seed, seeds being the convex
+cylinders and cones. Parts of 500 faces take a few seconds (docs/benchmarks/extraction.md).
 
 Everything is deterministic: faces are visited in ``FaceN`` order and features are numbered by their
 smallest face.
