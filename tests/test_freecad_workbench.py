@@ -117,34 +117,42 @@ def test_freecad_cli(fc_env, cli_model):
     print(summary)
 
 
-@needs_cli
-@pytest.mark.skipif(not FREECAD.exists() or shutil.which("xvfb-run") is None,
-                    reason="needs /usr/bin/freecad and xvfb-run")
-def test_freecad_gui_classify(fc_env, cli_model, tmp_path: Path):
-    out = tmp_path / "gui"
-    shots = Path(os.environ.get("FFC_SCREENSHOT_DIR") or out)
-    shots.mkdir(parents=True, exist_ok=True)
-    fc_env.update(FFC_EXECUTABLE=str(FFC), QTWEBENGINE_DISABLE_SANDBOX="1", FFC_GUI_OUT=str(out),
-                  FFC_SCREENSHOT=str(shots / "view.png"), FFC_SCREENSHOT_WINDOW=str(shots / "window.png"))
+def _run_gui_macro(fc_env: dict[str, str], cli_model: str | None, out: Path, macro: str,
+                   env: dict[str, str]) -> dict:
+    """Run a GUI macro of freecad_workbench/tests in FreeCAD under Xvfb; returns its checked result.json."""
+    fc_env.update(FFC_EXECUTABLE=str(FFC), QTWEBENGINE_DISABLE_SANDBOX="1", FFC_GUI_OUT=str(out), **env)
     fc_env.pop("QT_QPA_PLATFORM", None)  # offscreen crashes saveImage
     if cli_model:
         fc_env["FFC_MODEL"] = cli_model
-    cmd = ["xvfb-run", "-a", "-s", "-screen 0 1600x1200x24", str(FREECAD),
-           str(WB / "tests" / "gui_classify_macro.py")]
+    cmd = ["xvfb-run", "-a", "-s", "-screen 0 1600x1200x24", str(FREECAD), str(WB / "tests" / macro)]
     proc = subprocess.run(cmd, env=fc_env, capture_output=True, text=True, timeout=900)
     result_file = out / "result.json"
     result = json.loads(result_file.read_text()) if result_file.exists() else {}
     log = (proc.stdout + proc.stderr)[-4000:]
     assert proc.returncode == 0 and result.get("ok"), f"rc={proc.returncode} result={result}\n{log}"
+    assert not [c for c in result["checks"] if not c["ok"]]
+    return result
+
+
+needs_gui = pytest.mark.skipif(not FREECAD.exists() or shutil.which("xvfb-run") is None,
+                               reason="needs /usr/bin/freecad and xvfb-run")
+
+
+@needs_cli
+@needs_gui
+def test_freecad_gui_classify(fc_env, cli_model, tmp_path: Path):
+    out = tmp_path / "gui"
+    shots = Path(os.environ.get("FFC_SCREENSHOT_DIR") or out)
+    shots.mkdir(parents=True, exist_ok=True)
+    result = _run_gui_macro(fc_env, cli_model, out, "gui_classify_macro.py",
+                            {"FFC_SCREENSHOT": str(shots / "view.png"),
+                             "FFC_SCREENSHOT_WINDOW": str(shots / "window.png")})
     assert (shots / "view.png").stat().st_size > 0
-    failed = [c for c in result["checks"] if not c["ok"]]
-    assert not failed
     print(f"GUI classify took {result.get('classify_s')} s; labels {result.get('FFCLabels')}")
 
 
 @needs_cli
-@pytest.mark.skipif(not FREECAD.exists() or shutil.which("xvfb-run") is None,
-                    reason="needs /usr/bin/freecad and xvfb-run")
+@needs_gui
 def test_freecad_gui_find_features(fc_env, cli_model, tmp_path: Path):
     """FFC_FindFeatures in the real GUI: ffc extract via QProcess, one neutral colour per proposed
     feature, outlines, feature-by-feature selection, a group fixed from the selection, then
@@ -152,17 +160,6 @@ def test_freecad_gui_find_features(fc_env, cli_model, tmp_path: Path):
     out = tmp_path / "gui-find"
     shots = Path(os.environ.get("FFC_SCREENSHOT_DIR") or out)
     shots.mkdir(parents=True, exist_ok=True)
-    fc_env.update(FFC_EXECUTABLE=str(FFC), QTWEBENGINE_DISABLE_SANDBOX="1", FFC_GUI_OUT=str(out),
-                  FFC_SCREENSHOT=str(shots / "find-features.png"))
-    fc_env.pop("QT_QPA_PLATFORM", None)
-    if cli_model:
-        fc_env["FFC_MODEL"] = cli_model
-    cmd = ["xvfb-run", "-a", "-s", "-screen 0 1600x1200x24", str(FREECAD),
-           str(WB / "tests" / "gui_find_features_macro.py")]
-    proc = subprocess.run(cmd, env=fc_env, capture_output=True, text=True, timeout=900)
-    result_file = out / "result.json"
-    result = json.loads(result_file.read_text()) if result_file.exists() else {}
-    log = (proc.stdout + proc.stderr)[-4000:]
-    assert proc.returncode == 0 and result.get("ok"), f"rc={proc.returncode} result={result}\n{log}"
-    assert not [c for c in result["checks"] if not c["ok"]]
+    result = _run_gui_macro(fc_env, cli_model, out, "gui_find_features_macro.py",
+                            {"FFC_SCREENSHOT": str(shots / "find-features.png")})
     assert len(result["checks"]) >= 12 and (shots / "find-features.png").stat().st_size > 0

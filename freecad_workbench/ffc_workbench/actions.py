@@ -58,6 +58,11 @@ def classify_object(obj, face_numbers, run=None, model: str | None = None, timeo
     model = model if model is not None else model_in_use()
     result = pipeline.classify_shape(obj.Shape, groups, model=model, run=run,
                                      timeout=timeout or prefs.timeout_s("classify"))
+    return groups, result, _store_result(obj, result)
+
+
+def _store_result(obj, result) -> list[str]:
+    """Store a classification's labels on ``obj``, colour them, log the summary; returns its lines."""
     L.set_face_labels(obj, {n: f.label for f in result.features for n in f.faces})
     check = L.check_labels(obj)
     L.apply_colours(obj, check.valid)
@@ -66,7 +71,7 @@ def classify_object(obj, face_numbers, run=None, model: str | None = None, timeo
         log("FFC: " + ln)
     for p in check.problems:
         warn("FFC: " + p)
-    return groups, result, lines
+    return lines
 
 
 def label_faces(obj, face_numbers, label: str) -> dict[int, str]:
@@ -155,12 +160,4 @@ def classify_found(obj, run=None, model: str | None = None, timeout: float | Non
     model = model if model is not None else model_in_use()
     result = pipeline.classify_shape(obj.Shape, groups, model=model, run=run,
                                      timeout=timeout or prefs.timeout_s("classify"))
-    L.set_face_labels(obj, {n: f.label for f in result.features for n in f.faces})
-    check = L.check_labels(obj)
-    L.apply_colours(obj, check.valid)
-    lines = pipeline.summary_lines(obj.Label, result)
-    for ln in lines:
-        log("FFC: " + ln)
-    for p in check.problems:
-        warn("FFC: " + p)
-    return groups, result, lines
+    return groups, result, _store_result(obj, result)

@@ -18,23 +18,13 @@ import FreeCAD
 import FreeCADGui as Gui
 from PySide import QtCore, QtGui
 
+from ffc_workbench.guitest import Checks, pump
+
 OUT = os.environ.get("FFC_GUI_OUT") or "/tmp/ffc-gui-find-test"
 os.makedirs(OUT, exist_ok=True)
 SHOT = os.environ.get("FFC_SCREENSHOT") or os.path.join(OUT, "find-features.png")
-result = {"checks": [], "ok": False}
-
-
-def check(cond, what):
-    result["checks"].append({"check": what, "ok": bool(cond)})
-    if not cond:
-        raise AssertionError(what)
-
-
-def pump(seconds=0.3):
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        QtGui.QApplication.processEvents()
-        time.sleep(0.02)
+check = Checks()
+result = check.result
 
 
 def selected(doc, obj):
