@@ -26,3 +26,26 @@ def pump(seconds: float = 0.5) -> None:
     while time.monotonic() < end:
         QtGui.QApplication.processEvents()
         time.sleep(0.02)
+
+
+def run_and_exit(body, out_dir: str, result: dict) -> None:
+    """Run the macro's ``body()``, write ``result`` (ok, checks, error) to ``out_dir/result.json`` and
+    leave FreeCAD with exit code 0 only when it passed (``os._exit``: FreeCAD's own code is always 0)."""
+    import json
+    import os
+    import traceback
+
+    rc = 1
+    try:
+        body()
+        result["ok"] = True
+        rc = 0
+    except Exception:  # noqa: BLE001 - reported in result.json
+        result["error"] = traceback.format_exc()
+        traceback.print_exc()
+    finally:
+        try:
+            with open(os.path.join(out_dir, "result.json"), "w") as fh:
+                json.dump(result, fh, indent=2)
+        finally:
+            os._exit(rc)
