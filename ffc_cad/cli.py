@@ -100,6 +100,8 @@ def cmd_classify(args: argparse.Namespace) -> int:
     report = api.classify(part, features, model=args.model, out_step=step_path)
     if report.surface_model and not args.quiet:
         print(f"note: {part}: a surface model (faces, no solid): sewn, normals follow the faces", file=sys.stderr)
+    if features == "auto" and not report.features:
+        print(f"{part}: no protruding features found; nothing to classify", file=sys.stderr)
     if args.report == "-":
         sys.stdout.write(report.to_json())
         if not args.quiet:
@@ -217,8 +219,8 @@ def cmd_extract(args: argparse.Namespace) -> int:
     part_path = Path(args.part)
     out = _out_path(args.out)
     feats = extract_features(load_part(part_path))
-    if not feats:
-        raise InputError("no protruding features found", part_path)
+    if not feats:  # a valid answer, not an error: the map is written empty
+        print(f"{part_path}: no protruding features found; the feature map is empty", file=sys.stderr)
     rel = os.path.relpath(part_path.resolve(), (out or Path.cwd()).resolve().parent) if out else str(part_path)
     fmap = FeatureMap(part=rel, features=feats)
     if out is None:

@@ -1,29 +1,51 @@
-"""Automatic extraction of protrusion features (bosses, ribs, pads, domes...) as face groups.
+"""Automatic extraction of protrusion features (bosses, ribs, pads, lugs, domes...) as face groups.
 
 A human labels a protrusion with ALL its faces (walls, top, hole, its own fillets and the blend at its
-foot) and never the base surface it stands on. The method reproduces that from the B-rep topology:
+foot) and never the base surface it stands on. The method reproduces that from the B-rep topology and
+geometry; every setting is a field of :class:`ExtractParams` (named in brackets below).
 
-1. Face graph (:mod:`ffc_cad.cad.adjacency`): shared edges classified CONVEX / CONCAVE / SMOOTH, faces'
-   signed curvatures.
-2. *Blend-like* faces: faces whose concave curvature dominates (blending fillets, holes, bores). They
-   separate a protrusion from its base without a sharp edge (the blend is tangent on both sides), so
-   they are set aside first.
-3. *Regions*: connected components of the other faces over non-concave edges. A protrusion meets its
-   base along a concave loop (a sharp foot or a blend), so it never shares a region with the base,
-   while a plate, block or bracket body is one region: its faces connect around its convex edges.
-4. *Base*: per solid, the region of largest area, plus every region wider than ``max_size_mm``,
-   plus faces lying on the same analytic surface as a base face (the floor inside a ring is the base
-   surface split by the ring, not part of the ring).
-5. Blend-like faces touching a protrusion's own face belong to it (foot blends, holes), and so do
-   blends tangent to those (a chain of fillets round the end of a rib); all other blends are the
-   body's (internal fillets, bores, the inner skin of a shell).
-6. Features: connected components (any edge) of the remaining faces, split where two protrusions
-   run into each other (sharp concave edges from a protruding region to another region: a rib ending
-   against a boss); pieces that stick out nowhere after the cut are merged back.
-   A component is kept when its extent (the diameter of its boundary points, so independent of the
-   part's orientation) lies in ``[min_size_mm, max_size_mm]``, when it sticks out (a convex edge or a
-   convex face: a pocket floor or a blind hole has neither) and when its area is below that of the
-   body (else it is the body, e.g. the inside of a moulded shell).
+1. Face graph (:mod:`ffc_cad.cad.adjacency`): shared edges CONVEX / CONCAVE / SMOOTH (normals closer
+   than [smooth_deg]), signed principal curvatures, analytic surface keys (plane, cylinder, cone,
+   sphere, torus: axis, radius, side).
+2. *Blends*: concave-dominant faces (more concave than [blend_min_curvature]) whose curvature turns
+   the normal by at least [blend_min_turn_deg] across the face (curvature x extent): fillets, holes,
+   bores; not the gently curved floor of a moulded shell. Saddle patches tangent to a blend are blend
+   corners. Blends separate a protrusion from its base without a sharp edge, so they are set aside.
+3. *Regions*: connected components of the other faces over convex and tangent edges, except a seam
+   between two faces of one plane (a lug fused flush with a wall keeps that seam). A protrusion meets
+   its base along a concave loop, so it never shares a region with it.
+4. *Body*: the regions holding more than [body_area_fraction] of their solid's area (or wider than
+   [max_size_mm], when set), plus faces on the same analytic surface as a body face unless their
+   region protrudes (the floor inside a ring is the body split by the ring); a solid without such a
+   region starts from its largest one.
+5. Blends touching a feature's face across a tangent or convex edge are feature blends (feet, holes;
+   a curved surface met at a sharp concave edge is what the feature stands on), and so are tangent
+   chains of them. A blend between two protrusions belongs to the smaller one (a boss's foot blend on
+   a pad is the boss's) and joins only its owner. All other blends are the body's.
+6. *Features*: connected components of the remaining faces, split where two protrusions run into each
+   other (concave edges sharper than [sharp_split_deg] between protruding regions; pieces that stick
+   out nowhere are merged back). A component is kept when its extent (diameter of its boundary points:
+   orientation-free) lies in [min_size_mm, max_size_mm], when it sticks out (a convex edge, or a
+   convex face: a saddle counts when its convex curvature is [saddle_convex_ratio] of its concave
+   one; a pocket floor or a blind hole has neither) and when it is smaller than the body. *Peeling*:
+   a component of several regions that holds more than [body_area_fraction] of its solid's area or
+   spans more than [body_extent_fraction] of its extent is the body of a shell cut into regions by
+   concave edges: the region touching most others joins the body and rules 5-6 are redone.
+7. *Axial bosses*, among the faces left in the body (bosses against walls, at the junction of walls,
+   merged into a shell's skin, the eyes of forged levers): a convex cylinder or cone face seeds a boss,
+   smallest radius first; it grows over faces within [boss_reach] radii of its axis that are on the
+   axis (split sides, rounds, bores, tops normal to the axis that the side lies below, hole floors),
+   or tangent or blend faces within [boss_reach_other] radii (the flats that run it into a wall, its
+   foot blends), never beyond one of its tops. It is a boss when cored (a hole parallel to the axis)
+   or going at least [boss_min_sweep_deg] round the axis, when it has a top (a convex rim or a round)
+   and a foot (a concave edge or a blend), and when it is within the size bounds, smaller than the body
+   left without it and than [body_area_fraction] of its solid. Bosses that share a top merge (a lug
+   with two eyes). Coaxiality uses [axis_tol_mm] (CAD precision).
+
+Cost: the graph is built once (a few OCCT evaluations per face and edge); the rules are sparse-graph
+components (SciPy) and array operations over faces and edges; peeling repeats them at most once per
+region and the axial growth visits each face's neighbours once per seed, seeds being the convex
+cylinders and cones. Parts of 500 faces take a few seconds (docs/benchmarks/extraction.md).
 
 Everything is deterministic: faces are visited in ``FaceN`` order and features are numbered by their
 smallest face.
@@ -31,7 +53,7 @@ smallest face.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -43,8 +65,8 @@ from ffc_cad.cad.reader import CadPart
 from ffc_cad.errors import InputError
 from ffc_cad.featuremap import Feature
 
-__all__ = ["ExtractionDetail", "extract_features", "extract_with_detail", "group_extent", "SHARP_SPLIT_DEG",
-           "SADDLE_CONVEX_RATIO"]
+__all__ = ["ExtractParams", "ExtractionDetail", "extract_features", "extract_with_detail", "face_extents",
+           "group_extent", "SHARP_SPLIT_DEG", "SADDLE_CONVEX_RATIO"]
 
 #: a concave edge between two protrusions is a junction to split at only when at least this sharp
 #: (degrees between the normals); shallower creases (a lofted skin's section lines) are left alone
@@ -115,15 +137,17 @@ def group_extent(graph: FaceGraph, faces: np.ndarray | list[int]) -> float:
     return float(pdist(p).max())
 
 
-def _blend_faces(graph: FaceGraph, min_curv: float) -> np.ndarray:
+def _blend_faces(graph: FaceGraph, min_curv: float, extent: np.ndarray, min_turn_deg: float,
+                 saddle_ratio: float = SADDLE_CONVEX_RATIO) -> np.ndarray:
     """Faces whose concave curvature dominates (blends, holes, bores), and saddle patches tangent to them.
 
     A saddle patch (one concave, one convex direction) tangent to a blend is a blend corner: where a
     foot fillet turns round the end of a rib. Left out, it would weld the rib to its base region.
     """
     kmin, kmax = graph.curvature[:, 0], graph.curvature[:, 1]
-    blend = (kmin < -min_curv) & (-kmin > np.abs(kmax))
-    saddle = (kmin < -min_curv) & ~blend
+    turns = -kmin * extent >= np.radians(min_turn_deg)
+    blend = (kmin < -min_curv) & (-kmin > np.abs(kmax)) & turns
+    saddle = (kmin < -min_curv) & turns & ~blend
     if saddle.any() and len(graph.edges):
         sm = graph.edges[graph.kind == SMOOTH]
         for a, b in ((0, 1), (1, 0)):
@@ -156,7 +180,7 @@ def _on_base_surface(graph: FaceGraph, base: np.ndarray, cand: np.ndarray, tol_m
 
 
 def _sticks_out(graph: FaceGraph, faces: np.ndarray, min_curv: float, blend: np.ndarray,
-                strict: bool = False) -> bool:
+                strict: bool = False, ratio: float = SADDLE_CONVEX_RATIO) -> bool:
     """Whether a face group protrudes: a convex edge between two of its non-blend faces, or a convex face
     (convex, or a saddle whose convex curvature is at least ``SADDLE_CONVEX_RATIO`` of its concave one).
 
@@ -173,7 +197,7 @@ def _sticks_out(graph: FaceGraph, faces: np.ndarray, min_curv: float, blend: np.
     if len(e) and (inside[e[:, 0]] & inside[e[:, 1]] & (graph.kind == CONVEX)).any():
         return True
     kmin, kmax = graph.curvature[:, 0], graph.curvature[:, 1]
-    convex_face = (kmax > min_curv) & (kmax >= -SADDLE_CONVEX_RATIO * kmin)
+    convex_face = (kmax > min_curv) & (kmax >= -ratio * kmin)
     if strict:
         # a rounded top: a tangent edge inside the group onto a convex face (a boss top and its round)
         if not len(e):
@@ -185,7 +209,7 @@ def _sticks_out(graph: FaceGraph, faces: np.ndarray, min_curv: float, blend: np.
 
 
 def _split_touching(graph: FaceGraph, keep: np.ndarray, region: np.ndarray, protruding: np.ndarray,
-                    blend: np.ndarray, min_curv: float) -> np.ndarray:
+                    blend: np.ndarray, p: "ExtractParams", linkable: np.ndarray | None = None) -> np.ndarray:
     """Feature components of the ``keep`` faces, split where two protrusions run into each other.
 
     Where one protrusion meets another (a rib ending against a boss wall), their faces meet along SHARP
@@ -201,22 +225,25 @@ def _split_touching(graph: FaceGraph, keep: np.ndarray, region: np.ndarray, prot
         region: region number per face (-1 for blends).
         protruding: faces of regions that stick out on their own.
         blend: blend-like faces.
-        min_curv: curvature threshold of :func:`_sticks_out`.
+        p: the settings (``sharp_split_deg``, and the thresholds of :func:`_sticks_out`).
+        linkable: (m,) edges that may join two faces into one feature (all when None).
 
     Returns:
         (n,) component label per face, -1 outside ``keep``.
     """
     n, e = graph.n_faces, graph.edges
     a, b = e[:, 0], e[:, 1]
-    sharp_concave = (graph.kind == CONCAVE) & (graph.angle >= SHARP_SPLIT_DEG)
+    sharp_concave = (graph.kind == CONCAVE) & (graph.angle >= p.sharp_split_deg)
     cut = sharp_concave & (protruding[a] | protruding[b]) & ((region[a] != region[b]) | (region[a] < 0))
-    cut &= keep[a] & keep[b]
-    whole = _components(n, e, keep)
+    link = np.ones(len(e), bool) if linkable is None else linkable
+    cut &= keep[a] & keep[b] & link
+    whole = _components(n, e[link], keep)
     if not cut.any():
         return whole
-    piece = _components(n, e[~cut], keep)
+    piece = _components(n, e[link & ~cut], keep)
     labels = [c for c in dict.fromkeys(piece.tolist()) if c >= 0]
-    solid_piece = {c: _sticks_out(graph, np.flatnonzero(piece == c), min_curv, blend, strict=True) for c in labels}
+    solid_piece = {c: _sticks_out(graph, np.flatnonzero(piece == c), p.blend_min_curvature, blend, strict=True,
+                                  ratio=p.saddle_convex_ratio) for c in labels}
     # a component splits only into two or more protrusions; otherwise it stays whole
     n_solid: dict[int, int] = {}
     for c in labels:
@@ -251,49 +278,281 @@ def _split_touching(graph: FaceGraph, keep: np.ndarray, region: np.ndarray, prot
     return out
 
 
-def extract_with_detail(part: CadPart, *, min_size_mm: float = 3.0, max_size_mm: float = 150.0,
-                        smooth_deg: float = 8.0, blend_min_curvature: float = 1e-3,
-                        graph: FaceGraph | None = None) -> ExtractionDetail:
-    """Like :func:`extract_features`, also returning the intermediate decisions.
+@dataclass(frozen=True)
+class ExtractParams:
+    """Settings of the extraction rules (see the module docstring for what each rule does).
 
-    Args:
-        part: the part.
+    They live here, not in :class:`ffc_cad.params.Params`: extraction runs before the descriptors and no
+    model depends on them (a model file stores ``Params``; the same model is applied to hand-picked and
+    to extracted features alike).
+
+    Attributes:
         min_size_mm: smallest feature extent kept (smaller groups are chamfer slivers and the like).
-        max_size_mm: largest feature extent kept; wider regions count as base body.
+        max_size_mm: largest feature extent kept, mm; wider regions are base body. None (default): no
+            absolute bound (a casting's boss may be 200 mm tall); ``body_area_fraction`` decides.
+        body_area_fraction: a region holding more than this fraction of its solid's area is body.
+        body_extent_fraction: a group of several regions nearly as wide as its solid (more than this
+            fraction of the solid's extent) is the body of a shell, not a feature: it is peeled (rule 6).
         smooth_deg: normals closer than this make an edge SMOOTH (tangent).
-        blend_min_curvature: 1/mm; a face is blend-like only when more concave than this.
-        graph: a face graph already built for ``part`` (built when None; ``smooth_deg`` then has no effect).
+        blend_min_curvature: 1/mm; a face is blend-like only when more concave than this ...
+        blend_min_turn_deg: ... and when its concave curvature turns its normal by at least this much
+            across the face (curvature x extent): a fillet or a hole turns by tens of degrees, the gently
+            curved floor of a moulded shell by a few.
+        sharp_split_deg: a concave edge between two protrusions is a junction to split at only when at
+            least this sharp; shallower creases (a lofted skin's section lines) are left alone.
+        saddle_convex_ratio: a saddle face counts as convex when its convex curvature is at least this
+            fraction of its concave one (the skin of a bump near its foot, not a hole or a foot blend).
+        boss_reach: an axial boss (rule 7) holds only faces within ``boss_reach`` times its outer radius
+            of its axis.
+        boss_reach_other: ... and faces not on its axis (the flats that run it into a wall, its blends)
+            within this many radii.
+        boss_min_sweep_deg: ... and its convex side faces must go at least this far round the axis (a
+            boss standing against a wall is still more than half round; a convex fillet is a quarter).
+        axis_tol_mm: coaxiality tolerance (CAD precision, not a feature size).
+    """
+
+    min_size_mm: float = 3.0
+    max_size_mm: float | None = None
+    body_area_fraction: float = 0.3
+    body_extent_fraction: float = 0.8
+    smooth_deg: float = 8.0
+    blend_min_curvature: float = 1e-3
+    blend_min_turn_deg: float = 15.0
+    sharp_split_deg: float = SHARP_SPLIT_DEG
+    saddle_convex_ratio: float = SADDLE_CONVEX_RATIO
+    boss_reach: float = 4.0
+    boss_reach_other: float = 3.0
+    boss_min_sweep_deg: float = 150.0
+    axis_tol_mm: float = 0.05
+
+    def check(self) -> None:
+        """Raises InputError for impossible values."""
+        mx = self.max_size_mm if self.max_size_mm is not None else np.inf
+        if not (self.min_size_mm >= 0 and mx > 0 and self.min_size_mm <= mx):
+            raise InputError(f"bad feature size bounds: min {self.min_size_mm} mm, max {self.max_size_mm} mm")
+        if not 0 < self.body_area_fraction <= 1:
+            raise InputError(f"bad body_area_fraction {self.body_area_fraction} (expected 0 < f <= 1)")
+
+
+def face_extents(graph: FaceGraph) -> np.ndarray:
+    """(n,) extent (mm) of each face: the diameter of its boundary points."""
+    return np.array([group_extent(graph, [i]) for i in range(graph.n_faces)])
+
+
+def _axis_distance(points: np.ndarray, axis: np.ndarray, origin: np.ndarray) -> np.ndarray:
+    """(k,) distance of ``points`` (k, 3) from the line through ``origin`` along unit ``axis``."""
+    r = points - origin
+    return np.linalg.norm(r - np.outer(r @ axis, axis), axis=1)
+
+
+def _coaxial(graph: FaceGraph, cand: np.ndarray, axis: np.ndarray, origin: np.ndarray, tol: float) -> np.ndarray:
+    """(n,) faces on a surface of revolution about the line (``origin``, ``axis``), or planes normal to it."""
+    key = graph.geometry
+    out = np.zeros(graph.n_faces, bool)
+    rev = np.array([s in ("cylinder", "cone", "torus", "sphere") for s in graph.surface]) & cand
+    plane = np.array([s == "plane" for s in graph.surface]) & cand
+    ok = ~np.isnan(key[:, 0])
+    d = key[:, :3]
+    par = np.abs(d @ axis) > 1 - 1e-4
+    sph = np.array([s == "sphere" for s in graph.surface])
+    loc = key[:, 3:6]
+    on_line = np.zeros(graph.n_faces, bool)
+    on_line[ok] = _axis_distance(np.nan_to_num(loc[ok]), axis, origin) < tol
+    out |= rev & ok & on_line & (par | sph)
+    out |= plane & ok & par
+    return out
+
+
+def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractParams,
+                  base: np.ndarray) -> list[np.ndarray]:
+    """Rule 7: bosses found from their axis among faces the region rules left in the body.
+
+    A seed is a convex (outward) cylinder or cone face. The boss is grown from it over shared edges: a
+    neighbour joins when all its boundary points lie within ``boss_reach`` x the seed's outer radius of the
+    axis, and it is coaxial (a split side, a bore, a round, a top or a hole floor normal to the axis), a
+    tangent continuation (the flats that run a boss into a wall) or a blend. The base round a boss,
+    the wall behind it and the floor it stands on reach further and stop the growth. A group is a boss
+    when it is cored (a hole parallel to the axis) or its convex sides go at least ``boss_min_sweep_deg``
+    round the axis (a convex fillet does not), it has a top (a convex rim between two of its own faces,
+    or a round: a tangent edge onto a convex face) and it meets the rest at a concave edge or through a
+    blend (it stands on something). A boss whose top is already another boss's (the second eye of a
+    lug, a plate round two holes) is merged with it. Like every feature, it must be smaller (in area) than
+    the body left without it and than ``body_area_fraction`` of its solid, its extent within the bounds. Seeds are tried smallest radius first, so that a
+    boss is found before the large convex skin it may stand on.
+    """
+    key = g.geometry
+    e, kind = g.edges, g.kind
+    nbr: list[list[tuple[int, int]]] = [[] for _ in range(g.n_faces)]
+    for (a, b), k in zip(e.tolist(), kind.tolist()):
+        nbr[a].append((b, k))
+        nbr[b].append((a, k))
+    taken = ~free
+    owner = np.full(g.n_faces, -1)  # which accepted boss holds a face
+    out: list[np.ndarray] = []
+    seeds = [i for i in range(g.n_faces) if free[i] and g.surface[i] in ("cylinder", "cone")
+             and key[i, 7] > 0 and g.curvature[i, 1] > 0 and len(g.points[i])]
+    radius = {i: float(_axis_distance(g.points[i], key[i, :3], key[i, 3:6]).max()) for i in seeds}
+    max_size = p.max_size_mm if p.max_size_mm is not None else np.inf
+    for s in sorted(seeds, key=lambda i: (radius[i], i)):
+        if taken[s]:
+            continue
+        axis, origin = key[s, :3], key[s, 3:6]
+        r_out = radius[s]
+        if r_out <= 0:
+            continue
+        reach = p.boss_reach * r_out
+        coax = _coaxial(g, free, axis, origin, p.axis_tol_mm)  # taken faces stay out of the growth below
+        # a plane normal to the axis is the boss's only as its top (the side lies below it: a plane the
+        # side rises above is the base the boss stands on) or inside its footprint (a hole's floor)
+        planes = np.flatnonzero(coax & ~np.isnan(g.plane[:, 0]))
+        cap_only = np.zeros(g.n_faces, bool)  # tops join only from a side or round on the axis
+        if len(planes):
+            side_h = g.points[s] @ g.plane[planes, :3].T  # (k, planes) heights of the seed along each normal
+            cap = side_h.max(axis=0) <= g.plane[planes, 3] + p.axis_tol_mm
+            inner = np.array([_axis_distance(g.points[i], axis, origin).max() <= r_out + p.axis_tol_mm for i in planes])
+            coax[planes[~(cap | inner)]] = False
+            cap_only[planes[cap & ~inner]] = True
+        revolving = coax & np.isnan(g.plane[:, 0])
+        group, stack = {s}, [s]
+        caps: list[int] = []  # the boss lies below each of its tops: nothing beyond one joins
+        join: set[int] = set()  # earlier bosses whose top this one shares (two eyes of one lug)
+        while stack:
+            f = stack.pop()
+            for o, k in nbr[f]:
+                if owner[o] >= 0 and cap_only[o] and revolving[f]:
+                    join.add(int(owner[o]))
+                if o in group or taken[o] or not len(g.points[o]):
+                    continue
+                far = _axis_distance(g.points[o], axis, origin).max()
+                if far > reach:
+                    continue
+                if cap_only[o] and not revolving[f]:
+                    continue
+                if caps and (g.points[o] @ g.plane[caps, :3].T > g.plane[caps, 3] + p.axis_tol_mm).any():
+                    continue
+                if coax[o] or ((k == SMOOTH or blend[o]) and far <= p.boss_reach_other * r_out):
+                    group.add(o)
+                    stack.append(o)
+                    if cap_only[o]:
+                        caps.append(o)
+        fs = np.array(sorted(group))
+        for j in sorted(join):
+            fs = np.union1d(fs, out[j])
+        sides = fs[coax[fs] & (key[fs, 7] > 0) & np.isin(np.array(g.surface)[fs], ("cylinder", "cone"))]
+        # cored: a bore or hole parallel to the axis (not always on it: the round of a corner boss is
+        # centred off its screw hole)
+        holes = np.isin(np.array(g.surface)[fs], ("cylinder", "cone")) & (key[fs, 7] < 0)
+        cored = bool(holes.any() and (np.abs(key[fs[holes], :3] @ axis) > 1 - 1e-4).any())
+        if not cored and _sweep_deg(np.vstack([g.points[i] for i in sides]), axis, origin) < p.boss_min_sweep_deg:
+            continue
+        inside = np.zeros(g.n_faces, bool)
+        inside[fs] = True
+        foot = (inside[e[:, 0]] ^ inside[e[:, 1]]) & (kind == CONCAVE)
+        # a top: a sharp convex rim, or a rounded one (a fully filleted forging has no sharp edge)
+        top = _sticks_out(g, fs, p.blend_min_curvature, blend, strict=True, ratio=p.saddle_convex_ratio)
+        if not top or not (foot.any() or blend[fs].any()):
+            continue
+        rest = base & (g.solid == g.solid[s]) & ~inside & ~taken
+        area = g.area[fs].sum()
+        if not p.min_size_mm <= group_extent(g, fs) <= max_size or area >= g.area[rest].sum() \
+                or area > p.body_area_fraction * g.area[g.solid == g.solid[s]].sum():
+            continue
+        taken[fs] = True
+        for j in join:
+            out[j] = np.zeros(0, int)
+        owner[fs] = len(out)
+        out.append(fs)
+    return [fs for fs in out if len(fs)]
+
+
+def _sweep_deg(points: np.ndarray, axis: np.ndarray, origin: np.ndarray) -> float:
+    """How far round the axis ``points`` (k, 3) go, degrees (360 minus the largest empty gap)."""
+    r = points - origin
+    r = r - np.outer(r @ axis, axis)
+    ref = np.cross(axis, [1.0, 0.0, 0.0])
+    if np.linalg.norm(ref) < 0.1:
+        ref = np.cross(axis, [0.0, 1.0, 0.0])
+    ref /= np.linalg.norm(ref)
+    ang = np.sort(np.degrees(np.arctan2(r @ np.cross(axis, ref), r @ ref)))
+    if len(ang) < 2:
+        return 0.0
+    gaps = np.diff(np.concatenate([ang, [ang[0] + 360.0]]))
+    return float(360.0 - gaps.max())
+
+
+def _blend_links(g: FaceGraph, side: np.ndarray, region: np.ndarray, owners: np.ndarray,
+                 protruding: np.ndarray) -> np.ndarray:
+    """(m,) edges that may join faces into one feature, given the feature-side blends ``side``.
+
+    A blend between two protruding regions (the fillet at the foot of a boss standing on a pad, a web or
+    a raised platform) belongs to the smaller one: a feature's foot blend is its own, and the larger
+    region is what it stands on. So each blend gets one owner region (the smallest-area region it
+    touches across a tangent or convex edge; a chain of tangent blends inherits it) and links only to
+    that region's faces and to blends of the same owner.
+    """
+    n, e = g.n_faces, g.edges
+    if not len(e):
+        return np.ones(0, bool)
+    a, b = e[:, 0], e[:, 1]
+    rid = np.where(owners, region, -1)
+    r_area = np.zeros(max(int(region.max()) + 1, 1))
+    np.add.at(r_area, region[region >= 0], g.area[region >= 0])
+    # rank regions by (area, id) so that the minimum rank is the smallest region, lowest id on ties
+    order = np.lexsort((np.arange(len(r_area)), r_area))
+    rank = np.empty(len(r_area), int)
+    rank[order] = np.arange(len(r_area))
+    big = len(r_area) + 1
+    own = np.full(n, big)
+    nc = g.kind != CONCAVE
+    for x, y in ((a, b), (b, a)):
+        m = nc & side[x] & (rid[y] >= 0)
+        np.minimum.at(own, x[m], rank[rid[y[m]]])
+    sm = g.kind == SMOOTH
+    while True:  # tangent chains of blends inherit the owner (each pass moves one blend further)
+        before = own.copy()
+        for x, y in ((a, b), (b, a)):
+            m = sm & side[x] & side[y] & (own[y] < big)
+            np.minimum.at(own, x[m], own[y[m]])
+        if (own == before).all():
+            break
+    unit = np.where(side, own, np.where(rid >= 0, rank[np.maximum(rid, 0)], -1))
+    # severed: blend-blend edges between two owners, and the edges by which a blend touches a region
+    # that is not its owner, except a concave edge to a region that does not protrude (a hole's floor)
+    contested = (side[a] & side[b]) | ((side[a] | side[b]) & (nc | protruding[a] | protruding[b]))
+    return ~contested | (unit[a] == unit[b])
+
+
+def _region_contacts(g: FaceGraph, region: np.ndarray) -> dict[int, set[int]]:
+    """Regions each region touches: across a (concave) edge, or through a blend face both touch."""
+    out: dict[int, set[int]] = {int(r): set() for r in np.unique(region[region >= 0])}
+    via: dict[int, set[int]] = {}
+    for a, b in g.edges.tolist():
+        ra, rb = int(region[a]), int(region[b])
+        if ra >= 0 and rb >= 0 and ra != rb:
+            out[ra].add(rb)
+            out[rb].add(ra)
+        elif ra < 0 <= rb:
+            via.setdefault(a, set()).add(rb)
+        elif rb < 0 <= ra:
+            via.setdefault(b, set()).add(ra)
+    for regs in via.values():
+        for r in regs:
+            out[r] |= regs - {r}
+    return out
+
+
+def _group(g: FaceGraph, base0: np.ndarray, blend: np.ndarray, solid_face: np.ndarray, region: np.ndarray,
+           region_faces: list[np.ndarray], p: ExtractParams, max_size: float, seam: np.ndarray
+           ) -> tuple[np.ndarray, list[np.ndarray], list[tuple[tuple[int, ...], float, str]]]:
+    """Rules 5-6 for a given body: blends to their owners, feature components, the size/stick-out tests.
+
+    ``seam``: (m,) edges between two faces of one plane; they never join two faces into one feature.
 
     Returns:
-        the :class:`ExtractionDetail`.
-
-    Raises:
-        InputError: a size bound is not positive or ``min_size_mm > max_size_mm``.
+        (base faces, kept groups (0-based face arrays), rejected groups as (faces, extent, reason)).
     """
-    if not (min_size_mm >= 0 and max_size_mm > 0 and min_size_mm <= max_size_mm):
-        raise InputError(f"bad feature size bounds: min {min_size_mm} mm, max {max_size_mm} mm")
-    g = graph if graph is not None else build_face_graph(part, smooth_deg=smooth_deg)
     n = g.n_faces
-    in_solid = g.solid >= 0  # free faces (construction surfaces, PMI) are never features
-    blend = _blend_faces(g, blend_min_curvature) & in_solid
-    solid_face = in_solid & ~blend
-    sharp_or_smooth = g.edges[g.kind != CONCAVE] if len(g.edges) else g.edges
-    region = _components(n, sharp_or_smooth, solid_face)
-
-    base = np.zeros(n, bool)
-    region_faces = [np.flatnonzero(region == r) for r in np.unique(region[region >= 0])]
-    # the body is the region of largest AREA (not the one holding the largest face: on a shell or a
-    # housing the largest single face may be a small flange while the body is many mid-sized faces)
-    region_area = np.array([g.area[fs].sum() for fs in region_faces])
-    region_solid = np.array([g.solid[fs[0]] for fs in region_faces], dtype=int)
-    for s in np.unique(region_solid):
-        cand = np.flatnonzero(region_solid == s)
-        base[region_faces[cand[np.argmax(region_area[cand])]]] = True  # argmax: first on ties
-    for fs in region_faces:
-        if not base[fs[0]] and group_extent(g, fs) > max_size_mm:
-            base[fs] = True
-    base |= _on_base_surface(g, base, solid_face & ~base, tol_mm=0.01)  # CAD precision, not feature size
-
+    base = base0.copy()
     # blends: a blend touching a feature's own (non-blend) face belongs to that feature (foot fillets,
     # holes); a blend tangent to such a blend continues it (the fillets of one feature form a tangent
     # chain, e.g. round the end of a rib); every other blend is the body's own (internal fillets, bores,
@@ -301,8 +560,11 @@ def extract_with_detail(part: CadPart, *, min_size_mm: float = 3.0, max_size_mm:
     feature_side = solid_face & ~base
     e = g.edges
     touch = np.zeros(n, bool)
+    # ... across a tangent or convex edge only: a curved surface met at a sharp concave edge is what the
+    # feature stands on (the floor of a moulded shell), not its foot blend
+    ec = e[g.kind != CONCAVE]
     for a, b in ((0, 1), (1, 0)):
-        touch[e[feature_side[e[:, a]], b]] = True
+        touch[ec[feature_side[ec[:, a]], b]] = True
     side = blend & touch
     sm = e[g.kind == SMOOTH]
     while True:
@@ -319,49 +581,137 @@ def extract_with_detail(part: CadPart, *, min_size_mm: float = 3.0, max_size_mm:
     # split where two protrusions run into each other (a rib ending against a boss): see _split_touching
     protruding = np.zeros(n, bool)
     for fs in region_faces:
-        if not base[fs[0]] and _sticks_out(g, fs, blend_min_curvature, blend):
+        if not base[fs[0]] and _sticks_out(g, fs, p.blend_min_curvature, blend, ratio=p.saddle_convex_ratio):
             protruding[fs] = True
-    comp = _split_touching(g, feature_side & ~base, region, protruding, blend, blend_min_curvature)
-    features: list[Feature] = []
+    link = _blend_links(g, side, region, feature_side & ~blend & ~base, protruding) & ~seam
+    comp = _split_touching(g, feature_side & ~base, region, protruding, blend, p, link)
+    groups = [np.flatnonzero(comp == c) for c in dict.fromkeys(comp.tolist()) if c >= 0]
     rejected: list[tuple[tuple[int, ...], float, str]] = []
-    labels = [c for c in dict.fromkeys(comp.tolist()) if c >= 0]  # first-seen order = smallest face first
-    base_area = {int(s): float(g.area[base & (g.solid == s)].sum()) for s in np.unique(g.solid[in_solid])}
-    for c in labels:
-        fs = np.flatnonzero(comp == c)
+    base_area = {int(s): float(g.area[base & (g.solid == s)].sum()) for s in np.unique(g.solid[g.solid >= 0])}
+    kept: list[np.ndarray] = []
+    for fs in groups:
         ext = group_extent(g, fs)
         nums = tuple(int(i) + 1 for i in fs)
         reason = None
-        if not min_size_mm <= ext <= max_size_mm:
+        if not p.min_size_mm <= ext <= max_size:
             reason = "size"
-        elif not _sticks_out(g, fs, blend_min_curvature, blend):
+        elif not _sticks_out(g, fs, p.blend_min_curvature, blend, ratio=p.saddle_convex_ratio):
             reason = "depression"  # a pocket floor, a blind hole: nothing convex, so nothing protrudes
         elif g.area[fs].sum() >= base_area.get(int(g.solid[fs[0]]), 0.0):
             reason = "body"  # larger than the body it would stand on: the body is what is left
         if reason is None:
-            features.append(Feature(f"feature-{len(features) + 1}", nums, None))
+            kept.append(fs)
         else:
             rejected.append((nums, ext, reason))
+            base[fs] = True
+    return base, kept, rejected
+
+
+def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, graph: FaceGraph | None = None,
+                        **overrides: float) -> ExtractionDetail:
+    """Like :func:`extract_features`, also returning the intermediate decisions.
+
+    Args:
+        part: the part.
+        params: the rule settings (defaults when None).
+        graph: a face graph already built for ``part`` (built when None; ``smooth_deg`` then has no effect).
+        **overrides: fields of :class:`ExtractParams` to change (e.g. ``min_size_mm=5``).
+
+    Returns:
+        the :class:`ExtractionDetail`.
+
+    Raises:
+        InputError: bad settings (a size bound not positive, ``min_size_mm > max_size_mm``).
+    """
+    p = replace(params or ExtractParams(), **overrides)
+    p.check()
+    g = graph if graph is not None else build_face_graph(part, smooth_deg=p.smooth_deg)
+    n = g.n_faces
+    fext = face_extents(g)
+    in_solid = g.solid >= 0  # free faces (construction surfaces, PMI) are never features
+    blend = _blend_faces(g, p.blend_min_curvature, fext, p.blend_min_turn_deg, p.saddle_convex_ratio) & in_solid
+    solid_face = in_solid & ~blend
+    # a seam between two faces of one plane (kept by the CAD system where a block was fused flush with a
+    # wall) is where a lug meets the wall it continues, so it does not join regions
+    a_, b_ = g.edges[:, 0], g.edges[:, 1]
+    seam = (g.kind == SMOOTH) & ~np.isnan(g.plane[a_, 0]) & ~np.isnan(g.plane[b_, 0]) \
+        & (np.abs(g.plane[a_] - g.plane[b_]).max(axis=1) < 1e-6 * (1 + np.abs(g.plane[a_, 3])))
+    sharp_or_smooth = g.edges[(g.kind != CONCAVE) & ~seam] if len(g.edges) else g.edges
+    region = _components(n, sharp_or_smooth, solid_face)
+    convex_e = g.kind == CONVEX
+    protrudes = np.zeros(n, bool)  # faces of regions with a convex edge of their own
+    same_r = (region[a_] == region[b_]) & (region[a_] >= 0) & convex_e
+    protrudes[region >= 0] = np.isin(region[region >= 0], region[a_[same_r]])
+    max_size = p.max_size_mm if p.max_size_mm is not None else np.inf
+
+    base = np.zeros(n, bool)
+    region_faces = [np.flatnonzero(region == r) for r in np.unique(region[region >= 0])]
+    # the body is the region of largest AREA (not the one holding the largest face: on a shell or a
+    # housing the largest single face may be a small flange while the body is many mid-sized faces),
+    # plus every region nearly as wide as its solid (the skins of a moulded shell)
+    region_area = np.array([g.area[fs].sum() for fs in region_faces])
+    region_solid = np.array([g.solid[fs[0]] for fs in region_faces], dtype=int)
+    solid_area = {int(s): float(g.area[g.solid == s].sum()) for s in np.unique(g.solid[in_solid])}
+    for fs in region_faces:
+        s = int(g.solid[fs[0]])
+        ext = group_extent(g, fs)
+        if ext > max_size or g.area[fs].sum() > p.body_area_fraction * solid_area[s]:
+            base[fs] = True
+    for s in np.unique(region_solid):  # a solid with no such region: its largest region is the body
+        cand = np.flatnonzero(region_solid == s)
+        if not any(base[region_faces[c][0]] for c in cand):
+            base[region_faces[cand[np.argmax(region_area[cand])]]] = True  # argmax: first on ties
+    base |= _on_base_surface(g, base, solid_face & ~base & ~protrudes, tol_mm=0.01)  # CAD precision
+
+    # rules 5-6, then peel: a group as big as a good share of its solid (or as wide as it, over several
+    # regions) is the body of a shell whose skins the concave edges cut into regions; the region that
+    # touches most others (the shell carries the features; a feature touches little but its base) joins
+    # the body and the grouping is redone, until every group is smaller than what it stands on
+    solid_ext = {int(s): group_extent(g, np.flatnonzero(g.solid == s)) for s in solid_area}
+    contacts = _region_contacts(g, region)
+    while True:
+        base_full, kept, rejected = _group(g, base, blend, solid_face, region, region_faces, p, max_size, seam)
+        peel = []
+        for fs in kept:
+            s = int(g.solid[fs[0]])
+            regs = np.unique(region[fs][region[fs] >= 0])
+            if len(regs) < 2:
+                continue
+            if g.area[fs].sum() > p.body_area_fraction * solid_area[s] \
+                    or group_extent(g, fs) > p.body_extent_fraction * solid_ext[s]:
+                # the region that carries most of the others (most neighbours), then the largest
+                peel.append(max(regs, key=lambda r: (len(contacts[r]), g.area[region == r].sum(), -r)))
+        if not peel:
+            break
+        base[np.isin(region, peel)] = True
+        base |= _on_base_surface(g, base, solid_face & ~base & ~protrudes, tol_mm=0.01)
+    base = base_full
+    # rule 7: bosses the region rules left in the body (against walls, merged into a shell's skin)
+    free = in_solid.copy()
+    for fs in kept:
+        free[fs] = False
+    for fs in _axial_bosses(g, free, blend, p, base):
+        kept.append(fs)
+        base[fs] = False
+    kept.sort(key=lambda fs: int(fs[0]))  # numbered by smallest face
+    features = [Feature(f"feature-{k + 1}", tuple(int(i) + 1 for i in fs), None) for k, fs in enumerate(kept)]
     return ExtractionDetail(features, base, blend, region, rejected, g)
 
 
-def extract_features(part: CadPart, *, min_size_mm: float = 3.0, max_size_mm: float = 150.0,
-                     smooth_deg: float = 8.0, blend_min_curvature: float = 1e-3) -> list[Feature]:
+def extract_features(part: CadPart, params: ExtractParams | None = None, **overrides: float) -> list[Feature]:
     """Propose the protrusion features of ``part`` as face groups.
 
     Args:
         part: the part (``FaceN`` numbering of :class:`~ffc_cad.cad.reader.CadPart`).
-        min_size_mm: smallest feature extent kept, mm (diameter of the group's boundary points).
-        max_size_mm: largest feature extent kept, mm; wider face regions are taken as base body.
-        smooth_deg: edges whose normals differ by less than this many degrees are tangent.
-        blend_min_curvature: 1/mm; faces more concave than this (and concave-dominant) are blends/holes.
+        params: the rule settings (:class:`ExtractParams`; defaults when None).
+        **overrides: fields of :class:`ExtractParams` to change, e.g. ``min_size_mm=5``.
 
     Returns:
         features ``feature-1``, ``feature-2``, ... (faces as 1-based ``FaceN`` numbers, ascending; label
         None), numbered by their smallest face; no face is in two features; the same part always gives
-        the same list.
+        the same list. Empty when the part has no protrusion.
 
     Raises:
-        InputError: bad size bounds.
+        InputError: bad settings.
     """
-    return extract_with_detail(part, min_size_mm=min_size_mm, max_size_mm=max_size_mm, smooth_deg=smooth_deg,
-                               blend_min_curvature=blend_min_curvature).features
+    return extract_with_detail(part, params, **overrides).features

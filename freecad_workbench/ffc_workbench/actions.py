@@ -11,6 +11,7 @@ import os
 
 import FreeCAD
 
+from ffc_workbench import found as F
 from ffc_workbench import labels as L
 from ffc_workbench import pipeline, prefs
 from ffc_workbench.selection import connected_groups
@@ -57,7 +58,13 @@ def classify_object(obj, face_numbers, run=None, model: str | None = None, timeo
     model = model if model is not None else model_in_use()
     result = pipeline.classify_shape(obj.Shape, groups, model=model, run=run,
                                      timeout=timeout or prefs.timeout_s("classify"))
-    # a feature ffc could not classify gets no label and keeps its colour; the report view lists it
+    return groups, result, _store_result(obj, result)
+
+
+def _store_result(obj, result) -> list[str]:
+    """Store a classification's labels on ``obj``, colour them, log the summary; returns its lines.
+
+    A feature ffc could not classify gets no label and keeps its colour; the report view lists it."""
     L.set_face_labels(obj, {n: f.label for f in result.features if f.label is not None for n in f.faces})
     failed = [n for f in result.features if f.label is None for n in f.faces]
     if failed:
@@ -71,7 +78,7 @@ def classify_object(obj, face_numbers, run=None, model: str | None = None, timeo
         warn("FFC: " + ln)
     for p in check.problems:
         warn("FFC: " + p)
-    return groups, result, lines
+    return lines
 
 
 def label_faces(obj, face_numbers, label: str) -> dict[int, str]:
@@ -136,3 +143,30 @@ def export_labeled_step(obj, out_path: str, run=None, model: str | None = None):
         elif f.label != lab:
             disagree.append(f"{f.id} [{','.join('Face%d' % n for n in g)}]: stored {lab}, classifier {f.label}")
     return result, disagree
+
+
+def find_features(obj, run=None, timeout: float | None = None) -> list[list[int]]:
+    """Run ``ffc extract`` on ``obj``; store the proposed groups (:mod:`.found`) and colour them for
+    review (one neutral colour each, faces outlined). Returns the groups (possibly none)."""
+    if not hasattr(obj, "Shape") or obj.Shape.isNull():
+        raise ValueError(f"{obj.Label} has no shape")
+    groups = pipeline.extract_shape(obj.Shape, run=run, timeout=timeout or prefs.timeout_s("extract"))
+    F.store_found(obj, groups)
+    F.apply_review_colours(obj, groups)
+    if not groups:
+        log(f"FFC: {obj.Label}: no protruding features found")
+    for k, g in enumerate(groups, start=1):
+        log(f"FFC: {obj.Label}: found feature {k}: {', '.join('Face%d' % n for n in g)}")
+    return groups
+
+
+def classify_found(obj, run=None, model: str | None = None, timeout: float | None = None):
+    """Classify the stored proposed groups of ``obj`` (each one feature, as reviewed); store labels,
+    colour by class. Returns ``(groups, ClassifyResult, report lines)``."""
+    groups = F.stored_found(obj)
+    if not groups:
+        raise ValueError(f"{obj.Label} has no found features (FFC > Find features first)")
+    model = model if model is not None else model_in_use()
+    result = pipeline.classify_shape(obj.Shape, groups, model=model, run=run,
+                                     timeout=timeout or prefs.timeout_s("classify"))
+    return groups, result, _store_result(obj, result)
