@@ -99,7 +99,7 @@ def render_tables(figures: dict[str, Any], bench: dict[str, Any]) -> dict[str, s
 
 
 def _pattern(name: str) -> re.Pattern[str]:
-    return re.compile(rf"(<!-- figures:{name} -->\n)(.*?)(\n<!-- /figures:{name} -->)", re.S)
+    return re.compile(rf"(<!-- figures:{name} -->\n)((?:.*?\n)?)(<!-- /figures:{name} -->)", re.S)
 
 
 def readme_blocks(readme: str) -> dict[str, str]:
@@ -108,7 +108,7 @@ def readme_blocks(readme: str) -> dict[str, str]:
     for name in TABLES:
         m = _pattern(name).search(readme)
         if m:
-            out[name] = m.group(2)
+            out[name] = m.group(2).removesuffix("\n")
     return out
 
 
@@ -122,5 +122,5 @@ def splice_readme(readme: str, tables: dict[str, str]) -> str:
         pat = _pattern(name)
         if not pat.search(readme):
             raise ValueError(f"README has no <!-- figures:{name} --> markers")
-        readme = pat.sub(lambda m: m.group(1) + table + m.group(3), readme, count=1)
+        readme = pat.sub(lambda m: m.group(1) + table + "\n" + m.group(3), readme, count=1)
     return readme
