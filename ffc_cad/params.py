@@ -163,6 +163,12 @@ class Params:
         if self.min_vertices < self.min_keypoints:
             raise ParamsError(f"min_vertices ({self.min_vertices}) must be at least min_keypoints "
                               f"({self.min_keypoints})")
+        if self.max_keypoints < self.min_keypoints:
+            raise ParamsError(f"max_keypoints ({self.max_keypoints}) must be at least min_keypoints "
+                              f"({self.min_keypoints})")
+        if self.max_vertices < self.min_vertices:
+            raise ParamsError(f"max_vertices ({self.max_vertices}) must be at least min_vertices "
+                              f"({self.min_vertices})")
         if self.bof_weight == 0 and self.th_weight == 0 and self.shape_weight == 0:
             raise ParamsError("bof_weight, th_weight and shape_weight are all 0: the combined vector is empty")
 
@@ -203,7 +209,7 @@ class Params:
 _INT_MIN: dict[str, int] = {
     "vertices_per_keypoint": 1, "min_keypoints": 1, "min_vertices": 1, "kmeans_max_iter": 1, "n_words": 1,
     "th_bins": 1, "k_neighbors": 1, "seed": 0, "kmeans_seed_sample": 1, "kmeans_lloyd_sample": 1,
-    "kmeans_polish_iter": 0, "orient_bins": 1, "codebook_n_init": 1,
+    "kmeans_polish_iter": 0, "orient_bins": 1, "codebook_n_init": 1, "max_vertices": 1, "max_keypoints": 1,
 }
 #: float fields, their bound and whether the bound itself is excluded
 _FLOAT_MIN: dict[str, tuple[float, bool]] = {
