@@ -12,11 +12,13 @@ from OCP.gp import gp_Quaternion, gp_Trsf, gp_Vec
 
 from ffc_cad.synth.bases import Base, Frame, Surface, make_base
 from ffc_cad.synth.bosses import build_boss
+from ffc_cad.synth.casting import CASTING_BOSS_KINDS, CASTING_OTHER_KINDS, CASTING_RIB_KINDS, build_casting
 from ffc_cad.synth.history import HistoryError, LabelledShape
 from ffc_cad.synth.others import build_other
 from ffc_cad.synth.ribs import build_gusset, build_rib
 from ffc_cad.synth.shapes import SiteInfo
 from ffc_cad.synth.types import Capsule, Family, FeatureKind, FeatureSpec, Label
+from ffc_cad.synth.wallboss import place_wall_boss
 
 __all__ = ["PlacedFeature", "BuiltPart", "build_part", "KIND_WEIGHTS"]
 
@@ -25,13 +27,16 @@ MARGIN = 2.5  #: minimum clearance to the edge of a surface, mm
 
 #: relative frequency of each kind within its label (lugs and gussets only where possible)
 KIND_WEIGHTS: dict[Label, dict[FeatureKind, float]] = {
-    Label.BOSS: {FeatureKind.BOSS_ROUND: 0.34, FeatureKind.BOSS_ELLIPTIC: 0.1, FeatureKind.BOSS_OBROUND: 0.12,
-                 FeatureKind.BOSS_STUBBY: 0.26, FeatureKind.BOSS_LUG: 0.18},
-    Label.RIB: {FeatureKind.RIB_STRAIGHT: 0.4, FeatureKind.RIB_ARC: 0.2, FeatureKind.RIB_SPLINE: 0.15,
-                FeatureKind.RIB_GUSSET: 0.35},
-    Label.OTHER: {FeatureKind.OTHER_PAD: 0.2, FeatureKind.OTHER_DOME: 0.14, FeatureKind.OTHER_BUMP: 0.16,
-                  FeatureKind.OTHER_RIDGE: 0.12, FeatureKind.OTHER_FRUSTUM: 0.1, FeatureKind.OTHER_PRISM: 0.18,
-                  FeatureKind.OTHER_RING: 0.1},
+    Label.BOSS: {FeatureKind.BOSS_ROUND: 0.17, FeatureKind.BOSS_ELLIPTIC: 0.05, FeatureKind.BOSS_OBROUND: 0.06,
+                 FeatureKind.BOSS_STUBBY: 0.13, FeatureKind.BOSS_LUG: 0.1, FeatureKind.BOSS_GUSSETED: 0.1,
+                 FeatureKind.BOSS_CORED: 0.09, FeatureKind.BOSS_PATTERN: 0.08, FeatureKind.BOSS_SLOT: 0.09,
+                 FeatureKind.BOSS_BORE: 0.05, FeatureKind.BOSS_WALL: 0.14},
+    Label.RIB: {FeatureKind.RIB_STRAIGHT: 0.22, FeatureKind.RIB_ARC: 0.12, FeatureKind.RIB_SPLINE: 0.1,
+                FeatureKind.RIB_GUSSET: 0.25, FeatureKind.RIB_DRAFTED: 0.15, FeatureKind.RIB_CROSS: 0.08,
+                FeatureKind.RIB_TEE: 0.08, FeatureKind.RIB_NETWORK: 0.06},
+    Label.OTHER: {FeatureKind.OTHER_PAD: 0.14, FeatureKind.OTHER_DOME: 0.1, FeatureKind.OTHER_BUMP: 0.12,
+                  FeatureKind.OTHER_RIDGE: 0.09, FeatureKind.OTHER_FRUSTUM: 0.08, FeatureKind.OTHER_PRISM: 0.13,
+                  FeatureKind.OTHER_RING: 0.08, FeatureKind.OTHER_STEPPED: 0.14, FeatureKind.OTHER_GLYPH: 0.12},
 }
 
 
@@ -84,6 +89,8 @@ def _kinds(label: Label, surface: Surface, base: Base) -> tuple[list[FeatureKind
         w.pop(FeatureKind.BOSS_LUG, None)
     if base.corner is None or surface.name != "top":
         w.pop(FeatureKind.RIB_GUSSET, None)
+    if not any(f.surface == surface.name for f in base.walls):
+        w.pop(FeatureKind.BOSS_WALL, None)
     if surface.curvature_radius is not None:
         w.pop(FeatureKind.OTHER_RIDGE, None)
     kinds = list(w)
@@ -103,7 +110,9 @@ def _free(uv: np.ndarray, obstacles: list[Capsule]) -> float:
 def _build(kind: FeatureKind, rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     label = kind.value.split("-")[0]
     try:
-        if label == "boss":
+        if kind in CASTING_BOSS_KINDS + CASTING_RIB_KINDS + CASTING_OTHER_KINDS:
+            spec = build_casting(kind, rng, site)
+        elif label == "boss":
             spec = build_boss(kind, rng, site)
         elif label == "rib":
             spec = build_rib(kind, rng, site)
@@ -153,6 +162,10 @@ class _Layout:
                 if self._lug(surface):
                     return True
                 continue
+            if kind is FeatureKind.BOSS_WALL:
+                if place_wall_boss(self, surface, _embed(surface)):
+                    return True
+                continue
             # best of a few candidate sites most of the time (roomier sites, larger features), else random
             n_cand = 6 if rng.random() < 0.6 else 1
             best_uv, space = None, -math.inf
@@ -199,8 +212,30 @@ class _Layout:
                 continue
             if any(cap.distance(o) < GAP for o in self.obstacles[surface.name]):
                 continue
+            if self._clashes(spec, frame, surface.name):
+                continue
             self._add(spec, surface.name, frame, {surface.name: cap})
             return True
+        return False
+
+    def _clashes(self, spec: FeatureSpec, frame: Frame, surface: str) -> bool:
+        """Whether the feature would come within GAP of a feature on another surface (e.g. across the
+        inside corner of a housing, where footprints on different surfaces cannot see each other)."""
+        others = [f for f in self.placed if f.surface != surface]
+        if not others:
+            return False
+        solid, _ = self._world(spec, frame)
+        box = solid.bounding_box()
+        for f in others:
+            fb = f.solid.bounding_box()
+            if (box.min.X > fb.max.X + GAP or fb.min.X > box.max.X + GAP or box.min.Y > fb.max.Y + GAP
+                    or fb.min.Y > box.max.Y + GAP or box.min.Z > fb.max.Z + GAP or fb.min.Z > box.max.Z + GAP):
+                continue
+            try:
+                if solid.distance(f.solid) < GAP:
+                    return True
+            except Exception:  # noqa: BLE001 - when OCCT cannot tell, keep them apart
+                return True
         return False
 
     def _add(self, spec: FeatureSpec, surface: str, frame: Frame, caps: dict[str, Capsule]) -> None:

@@ -1,4 +1,4 @@
-"""Base bodies (plates, curved shells, brackets, blocks, levers) and the surfaces features stand on."""
+"""Base bodies (plates, curved shells, brackets, blocks, levers, thin-walled housings) and the surfaces features stand on."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 
 from ffc_cad.synth.types import Family
 
-__all__ = ["Surface", "Base", "Frame", "make_base"]
+__all__ = ["Surface", "Base", "Frame", "WallFoot", "make_base"]
 
 Vec = np.ndarray
 
@@ -107,6 +107,28 @@ class Corner:
     wall_thickness: float
 
 
+@dataclass(frozen=True)
+class WallFoot:
+    """Where a wall rises from a surface, so that bosses can stand against it (``boss-wall``).
+
+    Attributes:
+        surface: the surface the bosses stand on.
+        p, q: ends of the wall's foot line in that surface's (u, v) domain; one point for a corner.
+        normals: inward unit normals in (u, v) of the wall(s) meeting there (two at a corner).
+        height: the wall's height above the surface.
+        thickness: the wall's thickness (a boss may sink into the wall by less than this).
+        walls: per normal, (name of the wall's own surface, (u, v) of the surface -> u on the wall), or None.
+    """
+
+    surface: str
+    p: tuple[float, float]
+    q: tuple[float, float]
+    normals: tuple[tuple[float, float], ...]
+    height: float
+    thickness: float
+    walls: tuple[tuple[str, Callable[[float, float], float]] | None, ...] = ()
+
+
 @dataclass
 class Base:
     """A base body and where features may go on it."""
@@ -116,6 +138,7 @@ class Base:
     surfaces: list[Surface]
     corner: Corner | None = None
     params: dict[str, float] = field(default_factory=dict)
+    walls: list[WallFoot] = field(default_factory=list)
 
 
 def _rect(u0: float, u1: float, v0: float, v1: float) -> np.ndarray:
@@ -171,8 +194,20 @@ def _shell(rng: np.random.Generator) -> Base:
         z = np.array([math.sin(phi), 0.0, math.cos(phi)])
         return Frame(rad * z + np.array([0.0, v, 0.0]), np.array([math.cos(phi), 0.0, -math.sin(phi)]), z)
 
+    ri = rad - t
+
+    def inner_at(u: float, v: float) -> Frame:  # concave side: the normal points at the axis
+        phi = u / ri
+        z = np.array([math.sin(phi), 0.0, math.cos(phi)])
+        # x along +u; with the normal reversed, +v runs along -y (keeps the (u, v) domain right-handed)
+        return Frame(ri * z + np.array([0.0, -v, 0.0]), np.array([math.cos(phi), 0.0, -math.sin(phi)]), -z)
+
     outer_s = Surface("outer", _rect(-arc / 2, arc / 2, -ly / 2, ly / 2), frame_at, t, curvature_radius=rad)
-    return Base(Family.SHELL, solid, [outer_s], params={"radius": rad, "arc": arc, "length": ly, "thickness": t})
+    # the same burial rule holds on the concave side (the outer wall then rises towards the foot's rim)
+    inner_s = Surface("inner", _rect(-arc * ri / rad / 2, arc * ri / rad / 2, -ly / 2, ly / 2), inner_at, t,
+                      curvature_radius=ri)
+    surfaces = [outer_s, inner_s] if rng.random() < 0.6 else [outer_s]
+    return Base(Family.SHELL, solid, surfaces, params={"radius": rad, "arc": arc, "length": ly, "thickness": t})
 
 
 def _bracket(rng: np.random.Generator) -> Base:
@@ -188,8 +223,10 @@ def _bracket(rng: np.random.Generator) -> Base:
                   lug_edges=[((lx, -ly / 2), (lx, ly / 2))])
     wall_s = Surface("wall", _rect(-ly / 2, ly / 2, 0, h), _planar(lambda u, v: (0.0, u, v), (0, 1, 0), (1, 0, 0)), tw)
     corner = Corner((-ly / 2, ly / 2), lx, h, t, tw)
+    foot = WallFoot("top", (0.0, -ly / 2 + 8), (0.0, ly / 2 - 8), ((1.0, 0.0),), h, tw, (("wall", lambda u, v: v),))
     return Base(Family.BRACKET, solid, [top, wall_s], corner=corner,
-                params={"length": lx, "width": ly, "thickness": t, "wall_thickness": tw, "wall_height": h})
+                params={"length": lx, "width": ly, "thickness": t, "wall_thickness": tw, "wall_height": h},
+                walls=[foot])
 
 
 def _block(rng: np.random.Generator) -> Base:
@@ -231,12 +268,60 @@ def _lever(rng: np.random.Generator) -> Base:
     return Base(Family.LEVER, solid, [top], params={"hub1_r": r1, "hub2_r": r2, "distance": d, "thickness": t})
 
 
+def _housing(rng: np.random.Generator) -> Base:
+    """A thin-walled open box: floor inside, four walls (inside and out), the outer bottom; bosses may
+    stand against the inner walls and in the inner corners."""
+    lx = float(rng.uniform(80, 240))
+    ly = float(np.clip(lx * rng.uniform(0.4, 1.0), 60, 220))
+    hh = float(rng.uniform(25, 90))
+    tw = float(rng.uniform(3, 8))
+    tf = float(rng.uniform(4, 10))
+    outer: bd.Shape = bd.Pos(0, 0, (hh - tf) / 2) * bd.Box(lx, ly, hh + tf)
+    rc = 0.0
+    if rng.random() < 0.5:  # round the outside corners only (the inside corners stay sharp)
+        rc = float(rng.uniform(1.0, tw))
+        outer = bd.fillet(outer.edges().filter_by(bd.Axis.Z), rc)
+    ix, iy = lx / 2 - tw, ly / 2 - tw
+    cavity = bd.Pos(0, 0, (hh + 1) / 2) * bd.Box(2 * ix, 2 * iy, hh + 1)
+    solid = outer - cavity
+    up, v_lo = (0, 0, 1), 2.0
+    floor = Surface("floor", _rect(-ix, ix, -iy, iy), _planar(lambda u, v: (u, v, 0.0), (1, 0, 0), up), tf)
+    bottom = Surface("bottom", _rect(-lx / 2 + rc, lx / 2 - rc, -ly / 2 + rc, ly / 2 - rc),
+                     _planar(lambda u, v: (u, -v, -tf), (1, 0, 0), (0, 0, -1)), tf)
+    out_x = Surface("outer-x", _rect(-ly / 2 + rc, ly / 2 - rc, v_lo, hh),
+                    _planar(lambda u, v: (lx / 2, u, v), (0, 1, 0), (1, 0, 0)), tw)
+    out_y = Surface("outer-y", _rect(-lx / 2 + rc, lx / 2 - rc, v_lo, hh),
+                    _planar(lambda u, v: (-u, ly / 2, v), (-1, 0, 0), (0, 1, 0)), tw)
+    in_xp = Surface("inner-x+", _rect(-iy, iy, 0.4 * hh, hh), _planar(lambda u, v: (ix, -u, v), (0, -1, 0), (-1, 0, 0)), tw)
+    in_xm = Surface("inner-x-", _rect(-iy, iy, 0.4 * hh, hh), _planar(lambda u, v: (-ix, u, v), (0, 1, 0), (1, 0, 0)), tw)
+    in_yp = Surface("inner-y+", _rect(-ix, ix, 0.4 * hh, hh), _planar(lambda u, v: (u, iy, v), (1, 0, 0), (0, -1, 0)), tw)
+    in_ym = Surface("inner-y-", _rect(-ix, ix, 0.4 * hh, hh), _planar(lambda u, v: (-u, -iy, v), (-1, 0, 0), (0, 1, 0)), tw)
+    # wall-foot lines on the floor, each with the wall's own surface and how floor (u, v) maps to its u
+    w_xp = ("inner-x+", lambda u, v: -v)
+    w_xm = ("inner-x-", lambda u, v: v)
+    w_yp = ("inner-y+", lambda u, v: u)
+    w_ym = ("inner-y-", lambda u, v: -u)
+    walls = [
+        WallFoot("floor", (ix, -iy + 8), (ix, iy - 8), ((-1.0, 0.0),), hh, tw, (w_xp,)),
+        WallFoot("floor", (-ix, -iy + 8), (-ix, iy - 8), ((1.0, 0.0),), hh, tw, (w_xm,)),
+        WallFoot("floor", (-ix + 8, iy), (ix - 8, iy), ((0.0, -1.0),), hh, tw, (w_yp,)),
+        WallFoot("floor", (-ix + 8, -iy), (ix - 8, -iy), ((0.0, 1.0),), hh, tw, (w_ym,)),
+    ]
+    for sx, sy in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+        walls.append(WallFoot("floor", (sx * ix, sy * iy), (sx * ix, sy * iy), ((-sx, 0.0), (0.0, -sy)), hh, tw,
+                              (w_xp if sx > 0 else w_xm, w_yp if sy > 0 else w_ym)))
+    surfaces = [floor, bottom, out_x, out_y, in_xp, in_xm, in_yp, in_ym]
+    return Base(Family.HOUSING, solid, surfaces, walls=walls,
+                params={"length": lx, "width": ly, "height": hh, "wall": tw, "floor": tf, "corner_r": rc})
+
+
 _BUILDERS: dict[Family, Callable[[np.random.Generator], Base]] = {
     Family.PLATE: _plate,
     Family.SHELL: _shell,
     Family.BRACKET: _bracket,
     Family.BLOCK: _block,
     Family.LEVER: _lever,
+    Family.HOUSING: _housing,
 }
 
 

@@ -28,6 +28,7 @@ class Family(str, Enum):
     BRACKET = "bracket"  #: L-shaped angle: plate plus wall; gussets in the corner, features on both
     BLOCK = "block"  #: thick block, features on its top and on two side faces
     LEVER = "lever"  #: arm / lever: two hubs joined by a tapered web
+    HOUSING = "housing"  #: thin-walled open box (cast housing): features inside, on walls and bottom
 
     @classmethod
     def parse(cls, value: "str | Family") -> "Family":
@@ -49,10 +50,20 @@ class FeatureKind(str, Enum):
     BOSS_OBROUND = "boss-obround"
     BOSS_STUBBY = "boss-stubby"  #: short, no hole (the paper's confusable case)
     BOSS_LUG = "boss-lug"  #: at a wall edge, overhanging it
+    BOSS_GUSSETED = "boss-gusseted"  #: screw boss braced by triangular gussets
+    BOSS_CORED = "boss-cored"  #: hollow: thin wall round a core of 0.55-0.85 of its diameter
+    BOSS_PATTERN = "boss-pattern"  #: carries a pattern of tapped holes (maybe round a bore)
+    BOSS_SLOT = "boss-slot"  #: elongated obround, 1.8-4 x as long as wide, slot or two holes
+    BOSS_BORE = "boss-bore"  #: round a large bore (50-150 mm)
+    BOSS_WALL = "boss-wall"  #: standing against a wall, or in the corner of two
     RIB_STRAIGHT = "rib-straight"
     RIB_ARC = "rib-arc"
     RIB_SPLINE = "rib-spline"
     RIB_GUSSET = "rib-gusset"  #: triangular, in the corner of plate and wall
+    RIB_DRAFTED = "rib-drafted"  #: draft up to 8 deg (molding practice)
+    RIB_CROSS = "rib-cross"  #: two ribs crossing (X or +)
+    RIB_TEE = "rib-tee"  #: a rib T-joined to another
+    RIB_NETWORK = "rib-network"  #: 2-3 parallel ribs tied by cross ribs
     OTHER_PAD = "other-pad"
     OTHER_DOME = "other-dome"
     OTHER_BUMP = "other-bump"  #: free-form B-spline top
@@ -60,6 +71,8 @@ class FeatureKind(str, Enum):
     OTHER_FRUSTUM = "other-frustum"  #: steep cone frustum
     OTHER_PRISM = "other-prism"  #: polygonal boss look-alike (square, hexagon...), maybe holed
     OTHER_RING = "other-ring"  #: low annular flange
+    OTHER_STEPPED = "other-stepped"  #: 2-3 low stacked steps
+    OTHER_GLYPH = "other-glyph"  #: raised block letter or logo
 
 
 KIND_LABEL: dict[FeatureKind, Label] = {

@@ -1,0 +1,431 @@
+"""Builders of features that castings and forgings have and the first generator lacked: screw bosses
+with gussets, hollow cored bosses, bosses carrying tapped-hole patterns, slot bosses, large bores,
+bosses standing against a wall (or in the corner of two), strongly drafted ribs, crossing, T-joined and
+networked ribs, stepped pads and raised lettering.
+
+Every builder works in the feature's local frame (foot at z = 0, buried to z = -embed) like
+:mod:`ffc_cad.synth.bosses`, so placement, fusing, labelling and the geometric label check are shared.
+"""
+
+from __future__ import annotations
+
+import math
+
+import build123d as bd
+import numpy as np
+
+from ffc_cad.synth.shapes import SiteInfo, draft_ok, feature_size, kernel_safe, prism, top_edges, try_fillet
+from ffc_cad.synth.types import FeatureKind, FeatureSpec
+
+__all__ = ["CASTING_BOSS_KINDS", "CASTING_RIB_KINDS", "CASTING_OTHER_KINDS", "build_casting", "build_wall_boss"]
+
+CASTING_BOSS_KINDS = (FeatureKind.BOSS_GUSSETED, FeatureKind.BOSS_CORED, FeatureKind.BOSS_PATTERN,
+                      FeatureKind.BOSS_SLOT, FeatureKind.BOSS_BORE)
+CASTING_RIB_KINDS = (FeatureKind.RIB_DRAFTED, FeatureKind.RIB_CROSS, FeatureKind.RIB_TEE, FeatureKind.RIB_NETWORK)
+CASTING_OTHER_KINDS = (FeatureKind.OTHER_STEPPED, FeatureKind.OTHER_GLYPH)
+
+_UP = (bd.Align.CENTER, bd.Align.CENTER, bd.Align.MIN)
+
+
+def _base_fillet(rng: np.random.Generator, p_none: float, hi: float) -> float:
+    return 0.0 if rng.random() < p_none else float(rng.uniform(0.5, max(0.6, hi)))
+
+
+def _hole_tool(r: float, z_top: float, depth: float) -> bd.Part:
+    """A drill of radius ``r`` from ``z_top`` down by ``depth`` (1 mm proud of the top)."""
+    return bd.Pos(0, 0, z_top - depth) * bd.Cylinder(r, depth + 1.0, align=_UP)
+
+
+def _through_tool(r: float, h: float, site: SiteInfo) -> bd.Part:
+    length = h + site.thickness + 6.0 + r * r / 40.0
+    return bd.Pos(0, 0, h + 1.0 - length) * bd.Cylinder(r, length, align=_UP)
+
+
+def _round_top(rng: np.random.Generator, solid: bd.Part, h: float, wall: float) -> tuple[bd.Part, float]:
+    if rng.random() < 0.45:
+        return try_fillet(solid, top_edges(solid, 0.9, h - 1e-3), min(2.5, 0.3 * h, 0.4 * wall) * float(rng.uniform(0.3, 1)))
+    return solid, 0.0
+
+
+def _gusset_plate(r_in: float, length: float, h_in: float, h_out: float, t: float, embed: float) -> bd.Part:
+    """A triangular web along +x from ``r_in`` (inside the boss) to ``r_in + length``, ``t`` thick."""
+    tri = bd.Polygon((r_in, -embed), (r_in + length, -embed), (r_in + length, h_out), (r_in, h_in), align=None)
+    return bd.extrude(bd.Plane.XZ * tri, t / 2, both=True)
+
+
+def _gusseted(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    """A screw boss braced by 2-4 triangular gussets (the classic die-cast screw boss)."""
+    a = feature_size(rng, 3.0, min(16.0, 0.45 * site.space))
+    length = a * float(rng.uniform(0.5, 1.6))
+    bf = _base_fillet(rng, 0.4, min(2.5, 0.3 * a))
+    if a + length + bf + 0.5 > site.space:
+        return None
+    h = float(np.clip(2 * a * rng.uniform(0.8, 2.5), 6.0, 70.0))
+    draft = 0.0 if rng.random() < 0.4 else float(rng.uniform(0.5, 2.0))
+    draft = draft_ok(2 * a, h, draft, 1.5 * a)
+    grow = site.embed * math.tan(math.radians(draft))
+    solid: bd.Part = prism(bd.Sketch() + bd.Circle(a + grow), -site.embed, h + site.embed, draft)
+    n = int(rng.choice([2, 3, 4, 4]))
+    t = float(np.clip(a * rng.uniform(0.25, 0.6), 1.2, 5.0))
+    h_in = h * float(rng.uniform(0.45, 0.9))
+    h_out = float(rng.uniform(0.5, 2.5))
+    start = float(rng.uniform(0, 360))
+    for i in range(n):
+        web = _gusset_plate(0.6 * a, length + 0.4 * a, h_in, h_out, t, site.embed)
+        solid = solid + bd.Rot(0, 0, start + 360.0 * i / n) * web
+    r_top = a - h * math.tan(math.radians(draft))
+    rh = r_top * float(rng.uniform(0.35, 0.6))
+    depth = h * float(rng.uniform(0.5, 0.95))
+    solid = solid - _hole_tool(rh, h, depth)
+    params = {"a": a, "height": h, "draft_deg": draft, "gussets": n, "gusset_length": length, "gusset_t": t,
+              "hole_r": rh, "base_fillet": bf}
+    return FeatureSpec(FeatureKind.BOSS_GUSSETED, solid, 0.0, a + length + bf + 0.3, bf, None, params)
+
+
+def _cored(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    """A hollow boss: a thin wall round a core of 0.55-0.85 of its outer diameter (cored to save metal)."""
+    bf = _base_fillet(rng, 0.35, 3.0)
+    a = feature_size(rng, 5.0, min(35.0, site.space - bf - 0.5))
+    if a + bf + 0.5 > site.space:
+        return None
+    h = float(np.clip(2 * a * rng.uniform(0.4, 2.0), 5.0, 80.0))
+    draft = 0.0 if rng.random() < 0.35 else float(rng.uniform(0.5, 3.0))
+    ratio = float(rng.uniform(0.55, 0.85))
+    draft = draft_ok(2 * a * (1 - ratio), h, draft, 2.0)
+    grow = site.embed * math.tan(math.radians(draft))
+    solid = prism(bd.Sketch() + bd.Circle(a + grow), -site.embed, h + site.embed, draft)
+    r_top = a - h * math.tan(math.radians(draft))
+    rc = min(a * ratio, r_top - 1.2)
+    if rc < 1.5:
+        return None
+    through = None
+    core = "through" if site.through_ok and rng.random() < 0.4 else "blind"
+    if core == "blind":
+        solid = solid - _hole_tool(rc, h, h * float(rng.uniform(0.6, 0.95)))
+    else:
+        through = _through_tool(rc, h, site)
+    solid, used = _round_top(rng, solid, h, r_top - rc)
+    params = {"a": a, "height": h, "draft_deg": draft, "core_r": rc, "core_ratio": rc / a, "core": core,
+              "top_fillet": used, "base_fillet": bf}
+    return FeatureSpec(FeatureKind.BOSS_CORED, solid, 0.0, a + grow + bf, bf, through, params)
+
+
+def _pattern(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    """A round or obround boss carrying 2-6 tapped holes on a bolt circle, maybe round a centre bore."""
+    bf = _base_fillet(rng, 0.4, 3.0)
+    a = feature_size(rng, 9.0, min(40.0, site.space - bf - 0.5))
+    if a + bf + 0.5 > site.space:
+        return None
+    obround = rng.random() < 0.3
+    b = a * float(rng.uniform(0.45, 0.7)) if obround else a
+    h = float(np.clip(2 * b * rng.uniform(0.35, 1.5), 5.0, 60.0))
+    sk = bd.Sketch() + (bd.SlotOverall(2 * a, 2 * b) if obround else bd.Circle(a))
+    solid = prism(sk, -site.embed, h + site.embed)
+    rt = float(np.clip(b * rng.uniform(0.12, 0.22), 1.2, 5.0))  # tapped-hole radius
+    if obround:
+        n = 2
+        centres = [(-(a - b) - 0.0, 0.0), ((a - b), 0.0)] if a - b > 2 * rt + 1.5 else [(-0.5 * a, 0.0), (0.5 * a, 0.0)]
+        bore = 0.0
+    else:
+        n = int(rng.integers(3, 7))
+        pcd = a * float(rng.uniform(0.55, 0.72))
+        start = float(rng.uniform(0, 2 * math.pi))
+        centres = [(pcd * math.cos(start + 2 * math.pi * i / n), pcd * math.sin(start + 2 * math.pi * i / n))
+                   for i in range(n)]
+        bore = pcd - rt - 1.5 if rng.random() < 0.6 else 0.0
+        bore = bore * float(rng.uniform(0.5, 0.95)) if bore > 2.0 else 0.0
+    depth = min(h * float(rng.uniform(0.4, 0.9)), h - 0.5)
+    for cx, cy in centres:
+        solid = solid - bd.Pos(cx, cy) * _hole_tool(rt, h, depth)
+    through = None
+    if bore > 0:
+        if site.through_ok and rng.random() < 0.5:
+            through = _through_tool(bore, h, site)
+        else:
+            solid = solid - _hole_tool(bore, h, h * float(rng.uniform(0.4, 0.9)))
+    solid, used = _round_top(rng, solid, h, 1.0)
+    params = {"a": a, "b": b, "height": h, "holes": len(centres), "tap_r": rt, "bore_r": bore, "top_fillet": used,
+              "base_fillet": bf}
+    return FeatureSpec(FeatureKind.BOSS_PATTERN, solid, 0.0, a + bf, bf, through, params)
+
+
+def _slot(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    """An elongated (obround) boss, 1.8-4 times as long as wide, with a slot, two holes or none."""
+    bf = _base_fillet(rng, 0.4, 2.5)
+    b = feature_size(rng, 3.0, min(14.0, 0.4 * site.space))
+    ratio = float(rng.uniform(1.8, 4.0))
+    a = b * ratio
+    if a + bf + 0.5 > site.space:
+        a = site.space - bf - 0.5
+        if a < 1.5 * b:
+            return None
+    h = float(np.clip(2 * b * rng.uniform(0.6, 2.5), 4.0, 60.0))
+    draft = 0.0 if rng.random() < 0.4 else float(rng.uniform(0.5, 3.0))
+    draft = draft_ok(2 * b, h, draft, 1.2 * b)
+    grow = site.embed * math.tan(math.radians(draft))
+    solid = prism(bd.Sketch() + bd.SlotOverall(2 * (a + grow), 2 * (b + grow)), -site.embed, h + site.embed, draft)
+    b_top = b - h * math.tan(math.radians(draft))
+    hole = str(rng.choice(["none", "slot", "two"], p=[0.3, 0.4, 0.3]))
+    rh = b_top * float(rng.uniform(0.35, 0.6))
+    through = None
+    if hole != "none" and b_top - rh > 1.0 and rh > 1.0:
+        if hole == "slot":
+            span = 2 * (a - b) + 2 * rh
+            tool = bd.Pos(0, 0, h - h * 0.8) * bd.extrude(bd.Sketch() + bd.SlotOverall(span, 2 * rh), h * 0.8 + 1)
+            solid = solid - tool
+        else:
+            for x in (-(a - b), a - b):
+                solid = solid - bd.Pos(x, 0) * _hole_tool(rh, h, h * float(rng.uniform(0.5, 0.9)))
+    else:
+        hole = "none"
+    solid, used = _round_top(rng, solid, h, b_top - rh if hole != "none" else b_top)
+    params = {"a": a, "b": b, "height": h, "draft_deg": draft, "hole": hole, "hole_r": rh, "top_fillet": used,
+              "base_fillet": bf}
+    return FeatureSpec(FeatureKind.BOSS_SLOT, solid, a - b, b + grow + bf, bf, through, params)
+
+
+def _bore(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    """A bearing or cylinder boss round a large bore (50-150 mm diameter)."""
+    wall = float(rng.uniform(4.0, 20.0))
+    bf = _base_fillet(rng, 0.4, 4.0)
+    room = site.space - wall - bf - 0.5
+    if room < 25.0:
+        return None
+    rb = float(rng.uniform(25.0, min(75.0, room)))
+    a = rb + wall
+    h = float(np.clip(a * rng.uniform(0.25, 1.2), 8.0, 90.0))
+    draft = 0.0 if rng.random() < 0.5 else float(rng.uniform(0.5, 2.0))
+    draft = draft_ok(2 * wall, h, draft, 2.5)
+    grow = site.embed * math.tan(math.radians(draft))
+    solid = prism(bd.Sketch() + bd.Circle(a + grow), -site.embed, h + site.embed, draft)
+    through = None
+    if site.through_ok and rng.random() < 0.6:
+        through = _through_tool(rb, h, site)
+    else:
+        solid = solid - _hole_tool(rb, h, h * float(rng.uniform(0.5, 0.95)))
+    solid, used = _round_top(rng, solid, h, wall)
+    params = {"a": a, "bore_r": rb, "height": h, "draft_deg": draft, "through": through is not None,
+              "top_fillet": used, "base_fillet": bf}
+    return FeatureSpec(FeatureKind.BOSS_BORE, solid, 0.0, a + grow + bf, bf, through, params)
+
+
+def _rib_bar(x0: float, x1: float, w_bottom: float, z0: float, height: float, draft: float, y: float = 0.0,
+             angle: float = 0.0) -> bd.Part:
+    """A straight drafted bar from ``x0`` to ``x1`` (local x), ``w_bottom`` wide at ``z0``, turned by ``angle``."""
+    face = bd.Pos((x0 + x1) / 2, y) * bd.Rectangle(x1 - x0, w_bottom)
+    bar = prism(face, z0, height, draft)
+    return bd.Rot(0, 0, angle) * bar if angle else bar
+
+
+def _rib_section(rng: np.random.Generator, site: SiteInfo, max_draft: float) -> tuple[float, float, float, float]:
+    """Thickness at the foot, height, draft and top width of a rib whose top stays >= ~1 mm wide."""
+    draft = 0.0 if rng.random() < 0.2 else float(rng.uniform(0.5, max_draft))
+    t = float(rng.uniform(2.0, 10.0 if draft > 3.0 else 6.0))
+    h = float(np.clip(t * rng.uniform(1.5, 6.0), 4.0, 45.0))
+    tt = max(1.0, 0.25 * t)
+    if draft > 0:
+        h_max = (t - tt) / (2 * math.tan(math.radians(draft)))
+        if h > h_max:
+            if h_max >= max(1.5 * t, 4.0):
+                h = float(rng.uniform(max(1.5 * t, 4.0), h_max))
+            else:
+                draft = draft_ok(t, h, draft, tt)
+    return t, h, draft, t - 2 * h * math.tan(math.radians(draft))
+
+
+def _drafted_rib(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    """A straight rib with draft up to 8 deg (molding practice) and a flat or round ridge."""
+    t, h, draft, top = _rib_section(rng, site, 8.0)
+    bf = _base_fillet(rng, 0.35, min(3.0, 0.8 * t))
+    length = feature_size(rng, max(15.0, 3 * h, 5 * t), min(160.0, 2 * (site.space - t - bf - 1)))
+    if length / 2 + t / 2 + bf + 0.5 > site.space or length < max(15.0, 5 * t):
+        return None
+    grow = site.embed * math.tan(math.radians(draft))
+    solid = _rib_bar(-length / 2, length / 2, t + 2 * grow, -site.embed, h + site.embed, draft)
+    ridge = "flat"
+    if rng.random() < 0.5 and top > 1.2:
+        solid, used = try_fillet(solid, top_edges(solid, 0.5, 0.5 * h), top * float(rng.uniform(0.25, 0.48)), 2)
+        ridge = "round" if used > 0 else "flat"
+    params = {"length": length, "thickness": t, "top_width": top, "height": h, "draft_deg": draft, "ridge": ridge,
+              "base_fillet": bf}
+    return FeatureSpec(FeatureKind.RIB_DRAFTED, solid, length / 2, t / 2 + grow + bf + 0.5, bf, None, params)
+
+
+def _joined_ribs(kind: FeatureKind, rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    """Ribs that meet: a cross (X or +), a T, or a network of 2-3 parallel ribs tied by a cross rib."""
+    t, h, draft, _top = _rib_section(rng, site, 4.0)
+    bf = _base_fillet(rng, 0.4, min(2.5, 0.6 * t))
+    half = min(80.0, site.space - t - bf - 1.0)
+    if half < max(12.0, 3 * t):
+        return None
+    # the crossing bars widen the footprint: the main bar takes at most ~60 % of the room
+    l1 = 2 * feature_size(rng, max(12.0, 3 * t), max(max(12.0, 3 * t), 0.6 * half))
+    grow = site.embed * math.tan(math.radians(draft))
+    w = t + 2 * grow
+    z0, hz = -site.embed, h + site.embed
+    bars = [_rib_bar(-l1 / 2, l1 / 2, w, z0, hz, draft)]
+    if kind is FeatureKind.RIB_CROSS:
+        ang = float(rng.uniform(55, 90)) * (1 if rng.random() < 0.5 else -1)
+        l2 = l1 * float(rng.uniform(0.4, 1.0))
+        off = l1 * float(rng.uniform(-0.25, 0.25))
+        bars.append(bd.Pos(off, 0) * _rib_bar(-l2 / 2, l2 / 2, w, z0, hz, draft, angle=ang))
+        radius = l2 / 2 * abs(math.sin(math.radians(ang))) + w
+    elif kind is FeatureKind.RIB_TEE:
+        l2 = l1 * float(rng.uniform(0.3, 0.8))
+        off = l1 * float(rng.uniform(-0.3, 0.3))
+        side = 1.0 if rng.random() < 0.5 else -1.0
+        bars.append(bd.Pos(off, 0) * _rib_bar(0.0, l2, w, z0, hz, draft, angle=90.0 * side))
+        radius = l2 + w
+    else:  # network: parallel ribs at a pitch, tied by one or two cross ribs
+        n = int(rng.integers(2, 4))
+        pitch = float(rng.uniform(max(4 * t, 10.0), max(4 * t + 1, 0.3 * l1)))
+        bars = [_rib_bar(-l1 / 2, l1 / 2, w, z0, hz, draft, y=pitch * (i - (n - 1) / 2)) for i in range(n)]
+        span = pitch * (n - 1)
+        for x in ([0.0] if rng.random() < 0.5 else [-0.3 * l1, 0.3 * l1]):
+            bars.append(bd.Pos(x, 0) * _rib_bar(-span / 2 - w / 2, span / 2 + w / 2, w, z0, hz, draft, angle=90.0))
+        radius = span / 2 + w
+    solid = bars[0]
+    for b in bars[1:]:
+        solid = solid + b
+    radius = max(radius, w / 2) + bf + 0.5
+    if l1 / 2 + radius > site.space:
+        return None
+    params = {"length": l1, "thickness": t, "height": h, "draft_deg": draft, "bars": len(bars), "base_fillet": bf}
+    return FeatureSpec(kind, solid, l1 / 2, radius, bf, None, params)
+
+
+def _stepped(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    """A pad of 2-3 low stacked steps, each smaller than the one below (a machining pad, a seat)."""
+    bf = _base_fillet(rng, 0.5, 2.0)
+    r = feature_size(rng, 9.0, min(60.0, site.space - bf - 0.5))
+    if r + bf + 0.5 > site.space:
+        return None
+    shape = str(rng.choice(["circle", "rrect", "ellipse"]))
+    ang = float(rng.uniform(0.3, 1.2))
+    e = float(rng.uniform(0.45, 0.9))
+    steps = int(rng.integers(2, 4))
+    z = -site.embed
+    solid = None
+    height = 0.0
+    scale = 1.0
+    for i in range(steps):
+        dz = float(rng.uniform(1.0, max(1.2, min(6.0, 0.18 * r))))
+        rr = r * scale
+        if shape == "circle":
+            sk = bd.Sketch() + bd.Circle(rr)
+        elif shape == "ellipse":
+            sk = bd.Sketch() + bd.Ellipse(rr, rr * e)
+        else:
+            l, w = 2 * rr * math.cos(ang), 2 * rr * math.sin(ang)
+            sk = bd.Sketch() + bd.RectangleRounded(l, w, 0.2 * min(l, w))
+        top = height + dz
+        block = prism(sk, z, top - z)
+        solid = block if solid is None else solid + block
+        z, height = height - 0.5, top
+        scale *= float(rng.uniform(0.45, 0.8))
+    params = {"shape": shape, "size": r, "steps": steps, "height": height, "base_fillet": bf}
+    return FeatureSpec(FeatureKind.OTHER_STEPPED, solid, 0.0, r + bf + 0.3, bf, None, params)
+
+
+#: block letters and simple logos drawn as strokes on a unit grid (x, y in [0, 1])
+_GLYPHS: dict[str, list[tuple[tuple[float, float], tuple[float, float]]]] = {
+    "E": [((0, 0), (0, 1)), ((0, 1), (0.8, 1)), ((0, 0.5), (0.6, 0.5)), ((0, 0), (0.8, 0))],
+    "F": [((0, 0), (0, 1)), ((0, 1), (0.8, 1)), ((0, 0.5), (0.6, 0.5))],
+    "H": [((0, 0), (0, 1)), ((0.8, 0), (0.8, 1)), ((0, 0.5), (0.8, 0.5))],
+    "L": [((0, 0), (0, 1)), ((0, 0), (0.75, 0))],
+    "T": [((0.4, 0), (0.4, 1)), ((0, 1), (0.8, 1))],
+    "Z": [((0, 1), (0.8, 1)), ((0.8, 1), (0, 0)), ((0, 0), (0.8, 0))],
+    "N": [((0, 0), (0, 1)), ((0, 1), (0.8, 0)), ((0.8, 0), (0.8, 1))],
+    "A": [((0, 0), (0.4, 1)), ((0.4, 1), (0.8, 0)), ((0.2, 0.45), (0.6, 0.45))],
+    "arrow": [((0, 0.5), (1, 0.5)), ((1, 0.5), (0.7, 0.8)), ((1, 0.5), (0.7, 0.2))],
+    "star": [((0.5, 0), (0.5, 1)), ((0, 0.5), (1, 0.5)), ((0.15, 0.15), (0.85, 0.85)), ((0.15, 0.85), (0.85, 0.15))],
+}
+
+
+def _glyph(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    """A raised block letter or logo: strokes 1.5-5 mm wide, 0.6-3 mm high (cast-in marking)."""
+    name = str(rng.choice(sorted(_GLYPHS)))
+    size = feature_size(rng, 10.0, min(45.0, 1.3 * (site.space - 1.0)))
+    stroke = float(np.clip(size * rng.uniform(0.08, 0.18), 1.5, 5.0))
+    h = float(rng.uniform(0.6, 3.0))
+    pts = _GLYPHS[name]
+    solid = None
+    for (x0, y0), (x1, y1) in pts:
+        p0 = np.array([x0 - 0.45, y0 - 0.5]) * size
+        p1 = np.array([x1 - 0.45, y1 - 0.5]) * size
+        d = p1 - p0
+        ln = float(np.linalg.norm(d)) + stroke
+        ang = math.degrees(math.atan2(d[1], d[0]))
+        mid = (p0 + p1) / 2
+        bar = bd.Pos(float(mid[0]), float(mid[1]), -site.embed) * bd.Rot(0, 0, ang) * bd.extrude(
+            bd.Rectangle(ln, stroke), h + site.embed)
+        solid = bar if solid is None else solid + bar
+    reach = float(np.max(np.abs(np.array([q for seg in pts for q in seg]) - [0.45, 0.5]))) * size * math.sqrt(2)
+    radius = reach + stroke + 0.5
+    if radius > site.space:
+        return None
+    params = {"glyph": name, "size": size, "stroke": stroke, "height": h, "base_fillet": 0.0}
+    return FeatureSpec(FeatureKind.OTHER_GLYPH, solid, 0.0, radius, 0.0, None, params)
+
+
+@kernel_safe
+def build_casting(kind: FeatureKind, rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    """Build a random casting feature of ``kind`` that fits ``site``.
+
+    Args:
+        kind: one of :data:`CASTING_BOSS_KINDS`, :data:`CASTING_RIB_KINDS`, :data:`CASTING_OTHER_KINDS`.
+        rng: random generator.
+        site: free space, burial depth and hole permissions at the site.
+
+    Returns:
+        The feature, or None when the site is too small or the construction failed.
+    """
+    if kind in (FeatureKind.RIB_CROSS, FeatureKind.RIB_TEE, FeatureKind.RIB_NETWORK):
+        return _joined_ribs(kind, rng, site)
+    return _BUILDERS[kind](rng, site)
+
+
+@kernel_safe
+def build_wall_boss(rng: np.random.Generator, site: SiteInfo, max_height: float) -> FeatureSpec | None:
+    """A round boss that will stand against a wall (or in a corner): the caller places its axis closer to
+    the wall than its radius, so the boss merges into the wall.
+
+    Args:
+        rng: random generator.
+        site: burial depth and hole permissions (``space`` bounds the radius).
+        max_height: the wall's height above the surface (the boss stays 1 mm lower).
+
+    Returns:
+        The feature, or None when there is no room.
+    """
+    a = feature_size(rng, 4.0, min(18.0, site.space))
+    h = float(np.clip(2 * a * rng.uniform(0.8, 3.0), 5.0, max_height - 1.0))
+    if h < 5.0 or a < 3.0:
+        return None
+    draft = 0.0 if rng.random() < 0.4 else float(rng.uniform(0.5, 2.0))
+    draft = draft_ok(2 * a, h, draft, 1.5 * a)
+    grow = site.embed * math.tan(math.radians(draft))
+    solid = prism(bd.Sketch() + bd.Circle(a + grow), -site.embed, h + site.embed, draft)
+    r_top = a - h * math.tan(math.radians(draft))
+    hole = str(rng.choice(["none", "blind", "cored"], p=[0.25, 0.5, 0.25]))
+    rh = r_top * (float(rng.uniform(0.3, 0.55)) if hole == "blind" else float(rng.uniform(0.6, 0.8)))
+    if hole != "none" and r_top - rh > 1.0 and rh > 1.0:
+        solid = solid - _hole_tool(rh, h, h * float(rng.uniform(0.5, 0.9)))
+    else:
+        hole, rh = "none", 0.0
+    solid, used = _round_top(rng, solid, h, r_top - rh)
+    params = {"a": a, "height": h, "draft_deg": draft, "hole": hole, "hole_r": rh, "top_fillet": used,
+              "base_fillet": 0.0}
+    return FeatureSpec(FeatureKind.BOSS_WALL, solid, 0.0, a + grow, 0.0, None, params)
+
+
+_BUILDERS = {
+    FeatureKind.BOSS_GUSSETED: _gusseted,
+    FeatureKind.BOSS_CORED: _cored,
+    FeatureKind.BOSS_PATTERN: _pattern,
+    FeatureKind.BOSS_SLOT: _slot,
+    FeatureKind.BOSS_BORE: _bore,
+    FeatureKind.RIB_DRAFTED: _drafted_rib,
+    FeatureKind.OTHER_STEPPED: _stepped,
+    FeatureKind.OTHER_GLYPH: _glyph,
+}
