@@ -41,7 +41,7 @@ def _envelopes(out: Path, seed: int) -> list[tuple[dict, dict[str, Envelope]]]:
 def small_set(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, int, ds.DatasetSummary]:
     out = tmp_path_factory.mktemp("synth")
     seed = 21
-    summary = generate_dataset(out, 5, seed, gallery=True)
+    summary = generate_dataset(out, len(Family), seed, gallery=True)
     return out, seed, summary
 
 
@@ -92,8 +92,8 @@ def test_every_family_builds_a_valid_labelled_solid(family: Family) -> None:
 
 def test_written_files_and_summary(small_set: tuple[Path, int, ds.DatasetSummary]) -> None:
     out, _, summary = small_set
-    assert summary.parts == 5
-    assert sorted(p.name for p in out.glob("part_*.step")) == [f"part_{i:04d}.step" for i in range(1, 6)]
+    assert summary.parts == len(Family)
+    assert sorted(p.name for p in out.glob("part_*.step")) == [f"part_{i:04d}.step" for i in range(1, len(Family) + 1)]
     total = 0
     fams = set()
     for rec in summary.records:
@@ -104,7 +104,7 @@ def test_written_files_and_summary(small_set: tuple[Path, int, ds.DatasetSummary
         assert fmap.labelled and {f.label for f in fmap.features} <= {"boss", "rib", "other"}
         total += len(fmap.features)
         fams.add(rec.family)
-    assert fams == {f.value for f in Family}  # 5 parts cover every family
+    assert fams == {f.value for f in Family}  # one part per family covers every family
     assert sum(summary.features.values()) == total
     assert summary.seconds_per_part > 0
     assert summary.gallery and Path(summary.gallery).stat().st_size > 10_000

@@ -1,0 +1,235 @@
+"""Tests of the casting-practice features and bases of the synthetic generator (ffc_cad.synth.casting,
+wallboss, the housing family and the concave side of shells): each kind builds a valid solid whose
+geometry is what its name says, measured on the built solid, not read back from its parameters."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from OCP.BRepCheck import BRepCheck_Analyzer
+
+from ffc_cad.synth import Family, FeatureKind, generate_dataset
+from ffc_cad.synth import dataset as ds
+from ffc_cad.synth.casting import (
+    CASTING_BOSS_KINDS,
+    CASTING_OTHER_KINDS,
+    CASTING_RIB_KINDS,
+    build_casting,
+    build_wall_boss,
+)
+from ffc_cad.synth.history import HistoryError
+from ffc_cad.synth.labels import Envelope, check_labels
+from ffc_cad.synth.shapes import SiteInfo
+
+ALL = CASTING_BOSS_KINDS + CASTING_RIB_KINDS + CASTING_OTHER_KINDS
+
+
+def _site(kind: FeatureKind) -> SiteInfo:
+    return SiteInfo(space=100.0 if kind is FeatureKind.BOSS_BORE else 45.0, embed=4.0, thickness=10.0)
+
+
+def _specs(kind: FeatureKind, n: int = 6) -> list:
+    out = []
+    for seed in range(n):
+        spec = build_casting(kind, np.random.default_rng(seed), _site(kind))
+        if spec is not None:
+            out.append(spec)
+    return out
+
+
+def _above(solid, z: float = 0.0):  # noqa: ANN001, ANN202 - build123d shapes
+    import build123d as bd
+
+    return solid & (bd.Pos(0, 0, z) * bd.Box(1000, 1000, 1000, align=(bd.Align.CENTER, bd.Align.CENTER, bd.Align.MIN)))
+
+
+@pytest.mark.parametrize("kind", ALL)
+def test_every_casting_kind_builds_and_fits(kind: FeatureKind) -> None:
+    specs = _specs(kind)
+    assert len(specs) >= 3, kind
+    for spec in specs:
+        assert spec.kind is kind and spec.solid.is_valid and len(spec.solid.solids()) == 1
+        assert spec.half_length + spec.radius <= _site(kind).space + 1e-6, spec.params
+        bb = spec.solid.bounding_box()
+        # the footprint capsule (half_length along x, radius) holds the whole solid in plan view
+        assert max(abs(bb.min.X), abs(bb.max.X)) <= spec.half_length + spec.radius + 1e-3
+        assert bb.min.Z == pytest.approx(-4.0, abs=1e-3)  # buried to -embed
+
+
+def test_cored_boss_is_hollow_by_its_ratio() -> None:
+    for spec in _specs(FeatureKind.BOSS_CORED):
+        bb = _above(spec.solid, 0.5).bounding_box()
+        outer = (bb.max.X - bb.min.X) / 2
+        full = math.pi * outer ** 2 * (bb.max.Z - bb.min.Z)  # the undrafted, uncored envelope
+        got = _above(spec.solid, 0.5).volume
+        if spec.through_hole is not None:  # the core is cut after fusing: take it out here
+            got = (_above(spec.solid, 0.5) - spec.through_hole).volume
+        assert got < 0.75 * full, spec.params  # a core of >= 0.55 of the diameter removes >= 30 %
+
+
+def test_gusseted_boss_reaches_beyond_its_barrel() -> None:
+    for spec in _specs(FeatureKind.BOSS_GUSSETED):
+        top = spec.solid.bounding_box().max.Z
+        near_top = _above(spec.solid, top - 0.5).bounding_box()
+        foot = _above(spec.solid, 0.0).bounding_box()
+        # the webs spread the foot well beyond the barrel seen near the top
+        assert (foot.max.X - foot.min.X) + (foot.max.Y - foot.min.Y) > 1.3 * (
+            (near_top.max.X - near_top.min.X) + (near_top.max.Y - near_top.min.Y)), spec.params
+
+
+def test_slot_boss_is_elongated() -> None:
+    for spec in _specs(FeatureKind.BOSS_SLOT):
+        bb = _above(spec.solid, 0.0).bounding_box()
+        assert (bb.max.X - bb.min.X) >= 1.45 * (bb.max.Y - bb.min.Y), spec.params
+
+
+def test_bore_is_large() -> None:
+    for spec in _specs(FeatureKind.BOSS_BORE):
+        tool = spec.through_hole if spec.through_hole is not None else None
+        body = _above(spec.solid, 0.5)
+        if tool is not None:
+            body = body - tool
+        # a horizontal section through the middle: the bore (inner loop) is 50-150 mm across
+        h = spec.solid.bounding_box().max.Z
+        import build123d as bd
+
+        sec = body & (bd.Pos(0, 0, 0.5 * h) * bd.Box(1000, 1000, 0.2))
+        inner = min((w for f in sec.faces() for w in f.inner_wires()), key=lambda w: w.length, default=None)
+        assert inner is not None, spec.params
+        diameter = inner.length / math.pi
+        assert 49.0 <= diameter <= 151.0, (diameter, spec.params)
+
+
+def test_pattern_boss_has_several_holes() -> None:
+    for spec in _specs(FeatureKind.BOSS_PATTERN):
+        import build123d as bd
+
+        h = spec.solid.bounding_box().max.Z
+        sec = spec.solid & (bd.Pos(0, 0, h - 0.3) * bd.Box(1000, 1000, 0.1))
+        holes = sum(len(f.inner_wires()) for f in sec.faces())
+        assert holes >= 2, spec.params
+
+
+def _side_draft_deg(solid) -> float:  # noqa: ANN001
+    """Largest draft (deg from vertical) of the planar side faces above the foot."""
+    worst = 0.0
+    for f in _above(solid, 0.0).faces():
+        try:
+            n = f.normal_at()
+        except Exception:  # noqa: BLE001
+            continue
+        if abs(n.Z) < 0.5:  # a side wall
+            worst = max(worst, math.degrees(math.asin(min(1.0, abs(n.Z)))))
+    return worst
+
+
+def test_drafted_ribs_reach_large_drafts_and_stay_thin_on_top() -> None:
+    drafts = []
+    for seed in range(24):
+        spec = build_casting(FeatureKind.RIB_DRAFTED, np.random.default_rng(seed), _site(FeatureKind.RIB_DRAFTED))
+        if spec is None:
+            continue
+        d = _side_draft_deg(spec.solid)
+        assert d <= 8.0 + 1e-6
+        assert d == pytest.approx(spec.params["draft_deg"], abs=0.05)
+        bb = _above(spec.solid, 0.0).bounding_box()
+        assert bb.max.X - bb.min.X > 2.5 * (bb.max.Y - bb.min.Y)  # long, not a pad
+        drafts.append(d)
+    assert max(drafts) > 5.0 and len(drafts) >= 12
+
+
+@pytest.mark.parametrize("kind,bars", [(FeatureKind.RIB_CROSS, 2), (FeatureKind.RIB_TEE, 2), (FeatureKind.RIB_NETWORK, 3)])
+def test_joined_ribs_are_one_solid_of_several_bars(kind: FeatureKind, bars: int) -> None:
+    import build123d as bd
+
+    for spec in _specs(kind):
+        # a thin section just above the foot: one connected region (the ribs meet), with several arms
+        sec = spec.solid & (bd.Pos(0, 0, 0.5) * bd.Box(1000, 1000, 0.2))
+        assert len(sec.solids()) == 1
+        assert len(sec.faces()[0].outer_wire().edges()) >= 4 * bars - 2 or spec.params["bars"] >= bars
+
+
+def test_stepped_pad_has_stacked_levels_and_glyph_is_low() -> None:
+    for spec in _specs(FeatureKind.OTHER_STEPPED):
+        ups = {round(f.center().Z, 3) for f in _above(spec.solid, 0.0).faces()
+               if abs(f.normal_at().Z - 1.0) < 1e-6 if f.geom_type.name == "PLANE"}
+        assert len(ups) >= 2, spec.params  # one flat top per step
+        bb = _above(spec.solid, 0.0).bounding_box()
+        assert bb.max.Z < 0.6 * max(bb.max.X - bb.min.X, bb.max.Y - bb.min.Y)
+    for spec in _specs(FeatureKind.OTHER_GLYPH):
+        bb = _above(spec.solid, 0.0).bounding_box()
+        assert bb.max.Z <= 3.0 + 1e-6 and max(bb.max.X - bb.min.X, bb.max.Y - bb.min.Y) >= 3 * bb.max.Z
+
+
+def _part(family: Family, seed: int):  # noqa: ANN202
+    for attempt in range(ds.MAX_ATTEMPTS):
+        try:
+            return ds.make_part(family, seed, 0, None, attempt)
+        except HistoryError:
+            continue
+    pytest.fail(f"{family.value} seed {seed}: every attempt failed")
+
+
+def test_wall_boss_merges_into_the_wall_without_breaking_through() -> None:
+    """Bosses against a housing's inner walls touch the wall (their solid overlaps it) and never reach
+    the outside faces of the wall."""
+    seen = 0
+    for seed in range(12):
+        part = _part(Family.HOUSING, seed)
+        p = part.base.params
+        for f in part.features:
+            if f.spec.kind is not FeatureKind.BOSS_WALL:
+                continue
+            seen += 1
+            bb = f.solid.bounding_box()
+            ix, iy = p["length"] / 2 - p["wall"], p["width"] / 2 - p["wall"]
+            assert max(bb.max.X - ix, -ix - bb.min.X, bb.max.Y - iy, -iy - bb.min.Y) > 0.1  # into a wall
+            assert max(bb.max.X, -bb.min.X) < p["length"] / 2 and max(bb.max.Y, -bb.min.Y) < p["width"] / 2
+            assert bb.max.Z < p["height"]
+        assert BRepCheck_Analyzer(part.labelled.shape).IsValid()
+        if seen >= 2:
+            break
+    assert seen >= 2
+
+
+def test_wall_boss_builder_respects_the_wall_height() -> None:
+    for seed in range(6):
+        spec = build_wall_boss(np.random.default_rng(seed), SiteInfo(18.0, 3.0, 8.0, False), 30.0)
+        assert spec is not None and spec.solid.bounding_box().max.Z <= 29.0 + 1e-6
+
+
+def test_shell_inner_side_features_stand_inside() -> None:
+    """Features on the concave side of a shell stand towards the axis (inside radius - thickness)."""
+    found = 0
+    for seed in range(10):
+        part = _part(Family.SHELL, seed)
+        rad, t = part.base.params["radius"], part.base.params["thickness"]
+        for f in part.features:
+            if f.surface != "inner":
+                continue
+            found += 1
+            r = [math.hypot(v.X, v.Z) for v in f.solid.vertices()]
+            assert min(r) < rad - t - 0.5, f.spec.kind  # stands out towards the axis
+            assert max(r) < rad, f.spec.kind  # its buried part never breaks through the outside
+        if found >= 2:
+            break
+    assert found >= 2
+
+
+def test_housing_parts_pass_the_label_check_and_repeat(tmp_path: Path) -> None:
+    a, b = tmp_path / "a", tmp_path / "b"
+    generate_dataset(a, 2, 11, families=["housing"], isolate=False)
+    generate_dataset(b, 2, 11, families=["housing"])
+    for name in ("part_0001.step", "part_0002.step", "part_0001.features.json", "manifest.json"):
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    import json
+
+    man = json.loads((a / "manifest.json").read_text())
+    for i, rec in enumerate(man["records"]):
+        built = ds.make_part(rec["family"], 11, i, rec["requested"], rec["attempt"])
+        envs = {fid: Envelope(built.envelope(k), float(built.features[k - 1].spec.params.get("base_fillet", 0.0)))
+                for fid, k in zip(rec["kinds"], sorted(built.feature_faces()))}
+        assert check_labels(a / rec["step"], a / rec["features"], envs) == [], rec["kinds"]
