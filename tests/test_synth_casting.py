@@ -233,3 +233,27 @@ def test_housing_parts_pass_the_label_check_and_repeat(tmp_path: Path) -> None:
         envs = {fid: Envelope(built.envelope(k), float(built.features[k - 1].spec.params.get("base_fillet", 0.0)))
                 for fid, k in zip(rec["kinds"], sorted(built.feature_faces()))}
         assert check_labels(a / rec["step"], a / rec["features"], envs) == [], rec["kinds"]
+
+
+def test_rib_ending_in_a_boss_touches_it_and_labels_pass(tmp_path: Path) -> None:
+    """A rib running out of a boss: the two solids touch (the rib's end is buried in the boss wall), the
+    rib stays lower than the boss, and the written labels pass the geometric check."""
+    for seed in range(30):
+        try:
+            built = ds.make_part(Family.PLATE, seed, 0, ["rib", "boss"], 0)
+        except HistoryError:
+            continue
+        specs = [f.spec for f in built.features]
+        if not any(s.params.get("ends_in_boss") for s in specs):
+            continue
+        boss = next(f for f in built.features if f.spec.params.get("rib_joined"))
+        rib = next(f for f in built.features if f.spec.params.get("ends_in_boss"))
+        assert (boss.solid & rib.solid).volume > 0  # buried in the boss
+        assert rib.spec.params["height"] < boss.spec.params["height"]
+        ds._write_part(built, tmp_path, "pair")
+        ids = ds._kinds(built)
+        envs = {fid: Envelope(built.envelope(k), float(built.features[k - 1].spec.params.get("base_fillet", 0.0)))
+                for fid, k in zip(ids, sorted(built.feature_faces()))}
+        assert check_labels(tmp_path / "pair.step", tmp_path / "pair.features.json", envs) == []
+        return
+    pytest.fail("no rib-to-boss pair in 30 seeds")

@@ -18,11 +18,12 @@ from ffc_cad.synth.others import build_other
 from ffc_cad.synth.ribs import build_gusset, build_rib
 from ffc_cad.synth.shapes import SiteInfo
 from ffc_cad.synth.types import Capsule, Family, FeatureKind, FeatureSpec, Label
-from ffc_cad.synth.wallboss import place_wall_boss
+from ffc_cad.synth.wallboss import place_rib_to_boss, place_wall_boss
 
 __all__ = ["PlacedFeature", "BuiltPart", "build_part", "KIND_WEIGHTS"]
 
 GAP = 3.0  #: minimum clearance between footprints (fillets included), mm
+RIB_TO_BOSS = 0.3  #: chance that a rib and a boss of the same part come as a rib ending in the boss
 MARGIN = 2.5  #: minimum clearance to the edge of a surface, mm
 
 #: relative frequency of each kind within its label (lugs and gussets only where possible)
@@ -218,6 +219,18 @@ class _Layout:
             return True
         return False
 
+    def place_pair(self, attempts: int = 8) -> bool:
+        """Place a round boss with a rib running out of it on a planar surface (see ``place_rib_to_boss``)."""
+        flat = [s for s in self.base.surfaces if s.curvature_radius is None]
+        if not flat:
+            return False
+        areas = np.array([s.area for s in flat])
+        for _ in range(attempts):
+            surface = flat[int(self.rng.choice(len(flat), p=areas / areas.sum()))]
+            if place_rib_to_boss(self, surface, _embed(surface)):
+                return True
+        return False
+
     def _clashes(self, spec: FeatureSpec, frame: Frame, surface: str) -> bool:
         """Whether the feature would come within GAP of a feature on another surface (e.g. across the
         inside corner of a housing, where footprints on different surfaces cannot see each other)."""
@@ -325,7 +338,13 @@ def build_part(family: Family, rng: np.random.Generator, labels: list[Label] | N
         labels = [Label(v) for v in rng.choice([lab.value for lab in Label], size=n, p=[0.37, 0.37, 0.26])]
     layout = _Layout(base, rng)
     missing: list[Label] = []
-    for lab in labels:
+    pending = list(labels)
+    while pending:
+        lab = pending.pop(0)
+        # a rib and a later boss may come as a rib running out of the boss (the pair touches)
+        if lab is Label.RIB and Label.BOSS in pending and rng.random() < RIB_TO_BOSS and layout.place_pair():
+            pending.remove(Label.BOSS)
+            continue
         if not layout.place(lab):
             missing.append(lab)
     feats = [f for f in layout.placed if _attached(base.solid, f.solid)]

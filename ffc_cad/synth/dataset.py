@@ -33,7 +33,7 @@ class Preset(str, Enum):
     """Named dataset recipes: label totals and a default number of parts."""
 
     PAPER_LIKE = "paper-like"  #: 75 boss / 87 rib / 23 other over 30 parts (the paper's imbalance)
-    LARGE = "large"  #: 200 / 200 / 200 over 100 parts
+    LARGE = "large"  #: 240 / 240 / 240 over 120 parts (every family and casting kind well represented)
 
     @classmethod
     def parse(cls, value: "str | Preset") -> "Preset":
@@ -48,7 +48,7 @@ class Preset(str, Enum):
 
 PRESET_TARGETS: dict[Preset, tuple[dict[Label, int], int]] = {
     Preset.PAPER_LIKE: ({Label.BOSS: 75, Label.RIB: 87, Label.OTHER: 23}, 30),
-    Preset.LARGE: ({Label.BOSS: 200, Label.RIB: 200, Label.OTHER: 200}, 100),
+    Preset.LARGE: ({Label.BOSS: 240, Label.RIB: 240, Label.OTHER: 240}, 120),
 }
 
 
@@ -292,7 +292,7 @@ def generate_dataset(out_dir: str | os.PathLike[str], count: int | None, seed: i
         count: number of PARTS (with a preset: the parts its features are spread over; None = preset default).
         seed: everything follows from it: the same seed gives the same files.
         families: base families to draw from (names or :class:`Family`); None = all.
-        preset: ``"paper-like"`` (75 boss / 87 rib / 23 other) or ``"large"`` (200 / 200 / 200).
+        preset: ``"paper-like"`` (75 boss / 87 rib / 23 other) or ``"large"`` (240 / 240 / 240).
         gallery: also write ``gallery.png`` (parts of every family, faces coloured by label).
         isolate: build parts in a helper process (a kernel crash then costs one retry, not the run).
 

@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from ffc_cad.synth.assemble import _Layout
     from ffc_cad.synth.bases import Surface
 
-__all__ = ["place_wall_boss", "GAP"]
+__all__ = ["place_wall_boss", "place_rib_to_boss", "GAP"]
 
 GAP = 3.0  #: clearance to other features' footprints, mm (as in assemble)
 
@@ -68,4 +68,74 @@ def place_wall_boss(layout: "_Layout", surface: "Surface", embed: float) -> bool
     frame = surface.frame_at(float(centre[0]), float(centre[1])).rotated(float(rng.uniform(0, 2 * math.pi)))
     spec.params["corner"] = len(foot.normals) > 1
     layout._add(spec, surface.name, frame, caps)
+    return True
+
+
+def place_rib_to_boss(layout: "_Layout", surface: "Surface", embed: float) -> bool:
+    """Try once to put a round boss with a straight rib running out of it (two features that touch: the
+    rib's end is buried in the boss wall, lower than the boss top, clear of the boss's hole).
+
+    Args:
+        layout: the part being laid out.
+        surface: a planar surface.
+        embed: burial depth below the surface.
+
+    Returns:
+        True when both were placed.
+    """
+    from ffc_cad.synth.bosses import build_boss
+    from ffc_cad.synth.ribs import build_rib
+    from ffc_cad.synth.shapes import cut_slope
+    from ffc_cad.synth.types import FeatureKind
+
+    rng = layout.rng
+    if surface.curvature_radius is not None:
+        return False
+    uv = surface.sample(rng)
+    room = surface.inner_distance(uv) - 2.5
+    if room < 30.0:
+        return False
+    boss = build_boss(FeatureKind.BOSS_ROUND, rng, SiteInfo(min(14.0, 0.3 * room), embed, surface.thickness,
+                                                            surface.through_ok))
+    if boss is None:
+        return False
+    b_h = float(boss.params["height"])
+    b_top = float(boss.params["b"]) - b_h * math.tan(math.radians(float(boss.params["draft_deg"])))
+    rh = float(boss.params["hole_r"])
+    rib = build_rib(FeatureKind.RIB_STRAIGHT, rng, SiteInfo(room - boss.radius, embed, surface.thickness))
+    if rib is None:
+        return False
+    t_half = float(rib.params["thickness"]) / 2
+    x0 = max(rh + 0.8, 0.3 * b_top)  # the rib's buried end: outside the hole, inside the boss wall
+    if math.hypot(x0, t_half) > b_top - 0.4:
+        return False
+    z_cut = b_h * float(rng.uniform(0.45, 0.9))
+    solid = rib.solid
+    if float(rib.params["height"]) > z_cut:
+        solid = cut_slope(solid, -rib.half_length, z_cut, rib.half_length, z_cut)
+        rib.params["height"] = z_cut
+    # move the rib so that it starts at x0 inside the boss and runs out along +x
+    import build123d as bd
+
+    shift = x0 + rib.half_length
+    rib.solid = bd.Pos(shift, 0, 0) * solid
+    if not rib.solid.is_valid or len(rib.solid.solids()) != 1:
+        return False
+    theta = float(rng.uniform(0, 2 * math.pi))
+    d = np.array([math.cos(theta), math.sin(theta)])
+    b_cap = Capsule(tuple(uv), tuple(uv), boss.radius)
+    end = uv + d * (x0 + 2 * rib.half_length)
+    r_cap = Capsule(tuple(uv + d * (boss.radius + rib.radius)), tuple(end), rib.radius)
+    if surface.inner_distance(end) < rib.radius + 2.5 or surface.inner_distance(uv) < boss.radius + 2.5:
+        return False
+    obstacles = layout.obstacles[surface.name]
+    if any(c.distance(o) < GAP for c in (b_cap, r_cap) for o in obstacles):
+        return False
+    frame = surface.frame_at(float(uv[0]), float(uv[1])).rotated(theta)
+    if layout._clashes(boss, frame, surface.name) or layout._clashes(rib, frame, surface.name):
+        return False
+    boss.params["rib_joined"] = True
+    rib.params["ends_in_boss"] = True
+    layout._add(boss, surface.name, frame, {surface.name: b_cap})
+    layout._add(rib, surface.name, frame, {surface.name: r_cap})
     return True
