@@ -144,6 +144,7 @@ def _as_features(part, features: FeaturesLike) -> list[Feature]:
 
 def _results(described: list, clf) -> list[FeatureResult]:
     results = []
+    below = model_params(clf).abstain_below  # models written before the field existed: the default
     for d in described:
         t0 = time.perf_counter()
         vec = clf.transform([d.descriptor])
@@ -167,6 +168,7 @@ def _results(described: list, clf) -> list[FeatureResult]:
                 edge_stats_mm=d.mesh.edge_stats(),
                 timings_s=timings,
                 true_label=d.feature.label,
+                uncertain=float(votes[classes.index(best)]) < below,
             )
         )
     return results

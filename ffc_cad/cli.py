@@ -272,7 +272,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="number of parts (default 10; with --preset: the preset's own)")
     p.add_argument("--seed", type=int, default=0, help="seed (default %(default)s)")
     p.add_argument("--families", nargs="+", metavar="FAMILY", help="restrict to these feature families")
-    p.add_argument("--preset", choices=["paper-like", "large"], help="a benchmark dataset: paper-like = 75 boss / 87 rib / 23 other, large = 200 each")
+    p.add_argument("--preset", choices=["paper-like", "large"], help="a benchmark dataset: paper-like = 75 boss / 87 rib / 23 other, large = 240 each")
     p.add_argument("--gallery", action="store_true", help="also write gallery.png")
     p.set_defaults(func=cmd_synth)
 

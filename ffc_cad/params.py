@@ -65,6 +65,8 @@ class Params:
             same 375 bins); stored in ``FeatureDescriptor.pfh`` either way.
         orient_bins: bins of the orientation histogram of the proportion descriptor (an extension).
         th_weight: factor on the TH block of the combined vector.
+        abstain_below: a feature whose confidence (vote fraction of its label) is below this is marked
+            ``uncertain`` in the report (the label stays the best guess); 0 never abstains.
         shape_weight: factor on the orientation-and-proportion block (0: the paper's [BoF | TH]).
     """
 
@@ -94,6 +96,8 @@ class Params:
     # steadier with a 600-feature training set
     th_weight: float = 1.0
     shape_weight: float = 2.0
+    # a plurality of fewer than half the neighbours is reported as "uncertain" (not tuned on any test set)
+    abstain_below: float = 0.5
 
     @property
     def pfh_dim(self) -> int:

@@ -30,6 +30,7 @@ class FeatureResult:
         edge_stats_mm: edge-length statistics of the dense mesh.
         timings_s: seconds per stage.
         true_label: the map's label, when it had one.
+        uncertain: the confidence is below ``Params.abstain_below``: the label is only a best guess.
     """
 
     id: str
@@ -42,6 +43,7 @@ class FeatureResult:
     edge_stats_mm: dict[str, float]
     timings_s: dict[str, float]
     true_label: str | None = None
+    uncertain: bool = False
 
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -56,6 +58,7 @@ class FeatureResult:
             "edge_stats_mm": {k: round(float(v), 4) for k, v in self.edge_stats_mm.items()},
             "timings_s": {k: round(float(self.timings_s.get(k, 0.0)), 4) for k in TIMING_KEYS},
         }
+        out["uncertain"] = bool(self.uncertain)
         if self.true_label is not None:
             out["true_label"] = self.true_label
         return out
@@ -101,6 +104,7 @@ class ClassificationReport:
                 faces = faces[:25] + "..."
             total = sum(f.timings_s.get(k, 0.0) for k in TIMING_KEYS)
             label = f.label if f.true_label in (None, f.label) else f"{f.label} (map: {f.true_label})"
+            label += " (uncertain)" if f.uncertain else ""
             rows.append((f.id, faces or "-", label, f"{f.confidence:.2f}", str(f.n_vertices), f"{total:.2f}"))
         widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
         lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]

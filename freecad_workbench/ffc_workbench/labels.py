@@ -29,6 +29,7 @@ CLASS_COLOURS = {
     "boss": (0.90, 0.30, 0.20),
     "rib": (0.20, 0.55, 0.90),
     "other": (0.95, 0.75, 0.20),
+    "uncertain": (0.55, 0.55, 0.55),  # below the model's abstain threshold: shown grey, not guessed
 }
 DEFAULT_FACE_COLOUR = (0.80, 0.80, 0.80)
 

@@ -94,7 +94,9 @@ def parse_report(report, sent: dict) -> list[FeatureResult]:
         conf = f.get("confidence")
         conf = float(conf) if isinstance(conf, (int, float)) else None
         votes = f.get("votes") if isinstance(f.get("votes"), dict) else {}
-        out.append(FeatureResult(f["id"], faces, f["label"].strip().lower(), conf, votes, f))
+        # the report flags votes below the model's abstain threshold: the workbench shows those grey
+        label = "uncertain" if f.get("uncertain") is True else f["label"].strip().lower()
+        out.append(FeatureResult(f["id"], faces, label, conf, votes, f))
     missing = set(want) - {r.id for r in out}
     if missing:
         raise runner.FFCRunError(f"the ffc report has no result for {', '.join(sorted(missing))}.")
