@@ -156,6 +156,8 @@ def _results(described: list, clf) -> list[FeatureResult]:
         best = clf.decide(votes[None, :], vec)[0] if hasattr(clf, "decide") else classes[int(votes.argmax())]
         best = str(best)
         timings = dict(d.timings, bof=t_bof, knn=t_knn)
+        near = [{"id": str(clf.feature_ids_[i]), "label": str(clf.classes_[clf.labels_[i]])}
+                for i in clf._neighbours(vec)[0]] if hasattr(clf, "_neighbours") else []
         results.append(
             FeatureResult(
                 id=d.feature.id,
@@ -169,6 +171,7 @@ def _results(described: list, clf) -> list[FeatureResult]:
                 timings_s=timings,
                 true_label=d.feature.label,
                 uncertain=float(votes[classes.index(best)]) < below,
+                neighbours=near,
             )
         )
     return results

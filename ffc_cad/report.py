@@ -31,6 +31,8 @@ class FeatureResult:
         timings_s: seconds per stage.
         true_label: the map's label, when it had one.
         uncertain: the confidence is below ``Params.abstain_below``: the label is only a best guess.
+        neighbours: the K_N nearest training features, nearest first, as ``{"id", "label"}`` (the model's
+            ``training.feature_ids``: ``PART.step#feature-id`` of its training set).
     """
 
     id: str
@@ -44,6 +46,7 @@ class FeatureResult:
     timings_s: dict[str, float]
     true_label: str | None = None
     uncertain: bool = False
+    neighbours: list[dict[str, str]] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -59,6 +62,7 @@ class FeatureResult:
             "timings_s": {k: round(float(self.timings_s.get(k, 0.0)), 4) for k in TIMING_KEYS},
         }
         out["uncertain"] = bool(self.uncertain)
+        out["neighbours"] = [dict(n) for n in self.neighbours]
         if self.true_label is not None:
             out["true_label"] = self.true_label
         return out

@@ -55,3 +55,18 @@ def test_report_marks_votes_below_the_threshold_uncertain() -> None:
             assert f.to_dict()["uncertain"] is f.uncertain
         seen[below] = [f.uncertain for f in rep.features]
     assert not any(seen[0.0]) and all(seen[1.01])
+
+
+def test_report_names_the_nearest_training_features() -> None:
+    """k-NN transparency: the report lists the K_N training features that voted, and their labels add
+    up to the votes."""
+    clf = api.load_model(None)
+    fmap = load_feature_map(SAMPLE)
+    rep = api.classify(fmap.part_path(), fmap, model=clf)
+    known = set(clf.feature_ids_)
+    for f in rep.features:
+        assert len(f.neighbours) == clf.k_neighbors
+        assert all(n["id"] in known for n in f.neighbours)
+        for c, v in f.votes.items():
+            assert sum(n["label"] == c for n in f.neighbours) / clf.k_neighbors == pytest.approx(v)
+        assert f.to_dict()["neighbours"] == f.neighbours
