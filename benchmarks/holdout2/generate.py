@@ -22,21 +22,21 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
-from build123d import (Align, Box, Circle, Cone, Cylinder, Ellipse, Location, Plane, Polygon, Pos, Rectangle, Rot,
+from build123d import (Align, Box, Circle, Compound, Cone, Cylinder, Ellipse, Location, Plane, Polygon, Pos, Rectangle, Rot,
                        SlotOverall, Sphere, Torus, export_step, extrude)
-from OCP.BRep import BRep_Builder, BRep_Tool
+from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Surface
 from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
 from OCP.BRepExtrema import BRepExtrema_DistShapeShape
 from OCP.BRepMesh import BRepMesh_IncrementalMesh
 from OCP.gp import gp_Pnt, gp_Quaternion, gp_Trsf, gp_Vec
 from OCP.TopLoc import TopLoc_Location
-from OCP.TopoDS import TopoDS_Compound
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 from ffc_cad.cad.reader import load_part  # noqa: E402
@@ -355,15 +355,6 @@ def radial_ribs(rng, site, placed):  # noqa: ANN001, ANN201
     return group
 
 
-def _compound(shapes):  # noqa: ANN001, ANN202
-    comp = TopoDS_Compound()
-    bb = BRep_Builder()
-    bb.MakeCompound(comp)
-    for s in shapes:
-        bb.Add(comp, s)
-    return comp
-
-
 def _points(face, k: int = 4) -> list[tuple[float, float, float]]:  # noqa: ANN001
     loc = TopLoc_Location()
     tri = BRep_Tool.Triangulation_s(face, loc)
@@ -391,7 +382,7 @@ def _pdist(pt, shape) -> float:  # noqa: ANN001
 
 def label_faces(faces, base, feats, tol: float = 2e-3) -> list[int]:  # noqa: ANN001
     """-1 for a base face, else the index of the feature whose solid the face lies on (-2: none)."""
-    shell = _compound([f.wrapped for f in base.faces()])
+    shell = Compound(base.faces()).wrapped  # the base's boundary (distance 0 on it, not inside)
     out = []
     for fc in faces:
         pts = _points(fc)
@@ -453,6 +444,9 @@ def make_part(rng, out: Path, name: str):  # noqa: ANN001, ANN201
     feats_w = [motion * f.world for f in placed]
     step = out / f"{name}.step"
     export_step(part, str(step))
+    # a fixed time stamp in the header: same seed, byte-identical files
+    txt = step.read_text()
+    step.write_text(re.sub(r"FILE_NAME\('([^']*)','[^']*'", r"FILE_NAME('\1','2000-01-01T00:00:00'", txt, count=1))
     cp = load_part(step)
     BRepMesh_IncrementalMesh(cp.shape, 0.5, False, 0.5, True)
     lab = label_faces(cp.faces, base_w, feats_w)
