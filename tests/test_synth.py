@@ -209,7 +209,13 @@ def test_worker_reports_failures_and_keeps_serving(tmp_path: Path) -> None:
     try:
         status, info = worker.run(Family.PLATE, 1, 0, 0, None, False, tmp_path / "missing" / "dir", "part_0001")
         assert status in ("failed", "output-error") and info["error"]
-        status, info = worker.run(Family.PLATE, 1, 0, 0, None, False, tmp_path, "part_0001")
+        # some attempts fail in the kernel or the STEP round trip (then the dataset retries): the worker
+        # still serves the next one
+        for attempt in range(ds.MAX_ATTEMPTS):
+            status, info = worker.run(Family.PLATE, 1, 0, attempt, None, False, tmp_path, "part_0001")
+            if status == "ok":
+                break
+            assert status == "failed" and info["error"]
         assert status == "ok" and (tmp_path / "part_0001.step").is_file()
     finally:
         worker.close()
