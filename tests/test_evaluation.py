@@ -333,6 +333,10 @@ def test_run_evaluation_skips_unusable_features(tmp_path, monkeypatch):
     assert "too small" in (tmp_path / "rep" / "report.md").read_text()
     assert {"combined/knn/air-60", "th/svm-rbf/material-120"} <= {r["name"] for r in rep["comparison"]}
     assert rep["shipped"]["accuracy"] > 0.5
+    cal = rep["shipped"]["calibration"]  # out-of-fold confidences: bins cover every feature, ECE in [0, 1]
+    assert sum(b["count"] for b in cal["bins"]) == 12 and 0.0 <= cal["ece"] <= 1.0
+    assert 0.0 <= cal["abstain"]["abstain_rate"] <= 1.0
+    assert "Expected calibration error" in (tmp_path / "rep" / "report.md").read_text()
     assert (tmp_path / "rep" / "report.json").is_file()
 
 

@@ -13,7 +13,8 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["ReliabilityBin", "reliability", "expected_calibration_error", "abstain_summary", "plot_reliability"]
+__all__ = ["ReliabilityBin", "reliability", "expected_calibration_error", "abstain_summary", "plot_reliability",
+           "calibration_block", "calibration_md"]
 
 
 @dataclass(frozen=True)
@@ -102,3 +103,25 @@ def plot_reliability(bins: list[ReliabilityBin], out: str | Path, title: str = "
     fig.savefig(out)
     plt.close(fig)
     return out
+
+
+def calibration_block(confidence: Sequence[float], correct: Sequence[bool], below: float, n_bins: int = 5
+                      ) -> dict[str, object]:
+    """JSON-ready calibration of out-of-fold predictions: reliability bins, ECE and the abstain rate."""
+    bins = reliability(confidence, correct, n_bins)
+    return {"n_bins": n_bins, "ece": expected_calibration_error(confidence, correct, n_bins),
+            "bins": [b.__dict__ for b in bins], "abstain": abstain_summary(confidence, correct, below)}
+
+
+def calibration_md(block: dict[str, object], title: str) -> list[str]:
+    """Markdown lines: a text reliability diagram (one row per bin), the ECE and the abstain rate."""
+    ab = block["abstain"]  # type: ignore[index]
+    lines = [f"### {title}", "", "| confidence | features | mean confidence | accuracy | |", "|---|---|---|---|---|"]
+    for b in block["bins"]:  # type: ignore[union-attr]
+        bar = "#" * int(round(20 * b["accuracy"]))
+        lines.append(f"| {b['lo']:.1f}-{b['hi']:.1f} | {b['count']} | {b['mean_confidence']:.3f} | {b['accuracy']:.3f} | `{bar}` |")
+    lines += ["", f"Expected calibration error (ECE, {block['n_bins']} bins): {block['ece']:.3f}. "
+              f"Abstain threshold {ab['threshold']:.2f}: {100 * ab['abstain_rate']:.1f} % of features marked "
+              f"`uncertain`; accuracy of the others {ab['accuracy_kept']:.3f}, of the uncertain "
+              f"{ab['accuracy_uncertain']:.3f}.", ""]
+    return lines

@@ -101,6 +101,11 @@ def render_report_md(report: dict[str, Any]) -> str:
 
     if report.get("shipped"):
         L += _confusion_block(report["shipped"], "Shipped `FeatureClassifier` (its own codebook per fold)")
+        if report["shipped"].get("calibration"):
+            from ffc_cad.evaluation.calibration import calibration_md
+
+            L += calibration_md(report["shipped"]["calibration"], "Calibration of the shipped classifier's confidence "
+                                "(out-of-fold votes)")
 
     t = report["timings"]
     L += ["## Table 3: processing time", "",

@@ -12,6 +12,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from ffc_cad.errors import OutputError
+from ffc_cad.evaluation.calibration import calibration_block
 from ffc_cad.evaluation.classifiers import PAPER_CLASSIFIER
 from ffc_cad.evaluation.configs import (N_WORDS_GRID, TH_WEIGHTS, build_configs, sweep_params, th_variant_key,
                                         th_variant_params)
@@ -52,20 +53,25 @@ def _shipped(data: EvalData, folds: Sequence[Fold], params: Params) -> dict[str,
         return None
     y = np.asarray(data.labels, dtype=object)
     pred = np.empty(len(y), dtype=object)
+    conf = np.zeros(len(y))
     fit_s = pred_s = 0.0
     for f in folds:
         clf = FeatureClassifier(**_classifier_kwargs(FeatureClassifier, params))
         t0 = time.perf_counter()
         clf.fit([data.descriptors[i] for i in f.train], [data.labels[i] for i in f.train])
         t1 = time.perf_counter()
-        pred[f.test] = [str(p) for p in clf.predict([data.descriptors[i] for i in f.test])]
+        test_desc = [data.descriptors[i] for i in f.test]
+        pred[f.test] = [str(p) for p in clf.predict(test_desc)]
         pred_s += time.perf_counter() - t1
+        conf[f.test] = clf.votes(test_desc).max(axis=1)  # the vote fraction the report calls confidence
         fit_s += t1 - t0
     r = summarise(data.labels, [f.test for f in folds], pred, class_order(data.labels), "shipped",
                   {"kind": "combined", "classifier": "FeatureClassifier", "n_words": params.n_words,
                    "th_variant": "default", "group": "shipped"})
     r.seconds = {"fit_per_fold": fit_s / len(folds), "predict_per_feature": pred_s / max(len(y), 1)}
-    return r.to_dict()
+    out = r.to_dict()
+    out["calibration"] = calibration_block(conf, pred == y, params.abstain_below)
+    return out
 
 
 def _goals(report: dict[str, Any]) -> list[dict[str, Any]]:
