@@ -44,6 +44,18 @@ class TestPackage(unittest.TestCase):
         self.assertEqual(wbs[0].Classname, "FFCWorkbench")
 
 
+class TestUncertain(unittest.TestCase):
+    def test_uncertain_features_come_back_grey(self):
+        sent = {"features": [{"id": "a", "faces": ["Face1"]}, {"id": "b", "faces": ["Face2"]}]}
+        rep = {"format": pipeline.REPORT_FORMAT, "features": [
+            {"id": "a", "faces": ["Face1"], "label": "boss", "confidence": 0.4, "uncertain": True},
+            {"id": "b", "faces": ["Face2"], "label": "rib", "confidence": 0.8, "uncertain": False}]}
+        got = {f.id: f.label for f in pipeline.parse_report(rep, sent)}
+        self.assertEqual(got, {"a": "uncertain", "b": "rib"})
+        r, g, b = L.colour_for("uncertain")
+        self.assertTrue(r == g == b)  # grey: no class colour
+
+
 class TestColoursAndSelection(unittest.TestCase):
     def test_class_colours(self):
         self.assertEqual(L.colour_for("boss"), (0.90, 0.30, 0.20))
