@@ -140,7 +140,7 @@ def _as_features(part, features: FeaturesLike) -> list[Feature]:
 
 def _results(described: list, clf) -> list[FeatureResult]:
     results = []
-    classes = [str(c) for c in clf.classes_]
+    below = model_params(clf).abstain_below
     for d in described:
         if d.error is not None:  # reported, not classified: label None
             results.append(FeatureResult(id=d.feature.id, faces=d.feature.face_names, label=None, confidence=0.0,
@@ -157,6 +157,8 @@ def _results(described: list, clf) -> list[FeatureResult]:
         classes = [str(c) for c in clf.classes_]
         best = str(clf.decide(votes[None, :], vec)[0])
         timings = dict(d.timings, bof=t_bof, knn=t_knn)
+        near = [{"id": str(clf.feature_ids_[i]), "label": str(clf.classes_[clf.labels_[i]])}
+                for i in clf.neighbours(vec)[0]]
         results.append(
             FeatureResult(
                 id=d.feature.id,
@@ -170,6 +172,8 @@ def _results(described: list, clf) -> list[FeatureResult]:
                 timings_s=timings,
                 true_label=d.feature.label,
                 mesh=dict(d.mesh_info),
+                uncertain=float(votes[classes.index(best)]) < below,
+                neighbours=near,
             )
         )
     return results

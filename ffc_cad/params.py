@@ -82,6 +82,8 @@ class Params:
             same 375 bins); stored in ``FeatureDescriptor.pfh`` either way.
         orient_bins: bins of the orientation histogram of the proportion descriptor (an extension).
         th_weight: factor on the TH block of the combined vector.
+        abstain_below: a feature whose confidence (vote fraction of its label) is below this is marked
+            ``uncertain`` in the report (the label stays the best guess); 0 never abstains.
         shape_weight: factor on the orientation-and-proportion block (0: the paper's [BoF | TH]).
         bof_weight: factor on the BoF block of the combined vector (0: TH only).
         codebook_n_init: k-means restarts of the BoF codebook (the lowest inertia is kept).
@@ -120,6 +122,8 @@ class Params:
     # steadier with a 600-feature training set
     th_weight: float = 1.0
     shape_weight: float = 2.0
+    # a plurality of fewer than half the neighbours is reported as "uncertain" (not tuned on any test set)
+    abstain_below: float = 0.5
     bof_weight: float = 1.0
     codebook_n_init: int = 2
 
@@ -163,6 +167,8 @@ class Params:
         if self.min_vertices < self.min_keypoints:
             raise ParamsError(f"min_vertices ({self.min_vertices}) must be at least min_keypoints "
                               f"({self.min_keypoints})")
+        if not self.abstain_below <= 1.0:
+            raise ParamsError(f"abstain_below must be at most 1 (a vote fraction), got {self.abstain_below:g}")
         if self.max_keypoints < self.min_keypoints:
             raise ParamsError(f"max_keypoints ({self.max_keypoints}) must be at least min_keypoints "
                               f"({self.min_keypoints})")
@@ -215,6 +221,7 @@ _INT_MIN: dict[str, int] = {
 _FLOAT_MIN: dict[str, tuple[float, bool]] = {
     "target_edge_mm": (0.0, True), "pfh_radius_mm": (0.0, True), "th_max_mm": (0.0, True),
     "kmeans_tol": (0.0, False), "th_weight": (0.0, False), "shape_weight": (0.0, False), "bof_weight": (0.0, False),
+    "abstain_below": (0.0, False),
 }
 _SEED_MAX = 2**32 - 1  # numpy / scikit-learn random states
 

@@ -32,6 +32,9 @@ class FeatureResult:
         true_label: the map's label, when it had one.
         error: why the feature could not be meshed or described (then ``label`` is None).
         mesh: how it was meshed: ``strategy``, ``edge_mm``, ``area_mm2``, ``failed`` strategies.
+        uncertain: the confidence is below ``Params.abstain_below``: the label is only a best guess.
+        neighbours: the K_N nearest training features, nearest first, as ``{"id", "label"}`` (the model's
+            ``training.feature_ids``: ``PART.step#feature-id`` of its training set).
     """
 
     id: str
@@ -46,6 +49,8 @@ class FeatureResult:
     true_label: str | None = None
     error: str | None = None
     mesh: dict[str, Any] = field(default_factory=dict)
+    uncertain: bool = False
+    neighbours: list[dict[str, str]] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -60,6 +65,8 @@ class FeatureResult:
             "edge_stats_mm": {k: round(float(v), 4) for k, v in self.edge_stats_mm.items()},
             "timings_s": {k: round(float(self.timings_s.get(k, 0.0)), 4) for k in TIMING_KEYS},
         }
+        out["uncertain"] = bool(self.uncertain)
+        out["neighbours"] = [dict(n) for n in self.neighbours]
         if self.true_label is not None:
             out["true_label"] = self.true_label
         if self.mesh:
@@ -117,6 +124,7 @@ class ClassificationReport:
             label = f.label if f.true_label in (None, f.label) else f"{f.label} (map: {f.true_label})"
             if f.label is None:
                 label = "FAILED (see report)"
+            label += " (uncertain)" if f.uncertain else ""
             rows.append((f.id, faces or "-", label, f"{f.confidence:.2f}", str(f.n_vertices), f"{total:.2f}"))
         widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
         lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]

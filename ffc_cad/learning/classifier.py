@@ -193,8 +193,16 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
             raise ValueError(f"labels must be non-empty strings, got {label!r}")
         return label.strip()
 
-    def _neighbours(self, vectors: np.ndarray) -> np.ndarray:
-        """(n, K) training indices of the neighbours, nearest first, distance ties by training order."""
+    def neighbours(self, vectors: np.ndarray) -> np.ndarray:
+        """The K_N nearest training features of each combined vector (k-NN's transparency).
+
+        Args:
+            vectors: (n, d) float combined vectors (:meth:`transform`).
+
+        Returns:
+            (n, K_N) int indices into the training set (``feature_ids_``, ``labels_``), nearest first,
+            distance ties by training order.
+        """
         check_is_fitted(self, "nn_")
         vectors = np.asarray(vectors, dtype=np.float64)
         if vectors.ndim != 2 or vectors.shape[1] != self.vectors_.shape[1]:
@@ -204,7 +212,7 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
         return np.take_along_axis(ind, order, axis=1)
 
     def _counts_and_rank(self, vectors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        ind = self._neighbours(vectors)
+        ind = self.neighbours(vectors)
         lab = self.labels_[ind]  # (n, K)
         n, k = lab.shape
         n_classes = len(self.classes_)

@@ -1,0 +1,141 @@
+"""Placement of bosses that stand against a wall or in the corner of two walls (``boss-wall``).
+
+The boss axis is set closer to the wall than the boss radius, so the boss merges into the wall as cast
+bosses do; it sinks into the wall by less than the wall's thickness (it never breaks through), and it
+reserves room on the floor and on the wall(s) so that no other feature touches it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ffc_cad.synth.casting import build_wall_boss
+from ffc_cad.synth.shapes import SiteInfo
+from ffc_cad.synth.types import Capsule
+
+if TYPE_CHECKING:
+    from ffc_cad.synth.assemble import _Layout
+    from ffc_cad.synth.bases import Surface
+
+__all__ = ["place_wall_boss", "place_rib_to_boss", "GAP"]
+
+GAP = 3.0  #: clearance to other features' footprints, mm (as in assemble)
+
+
+def place_wall_boss(layout: "_Layout", surface: "Surface", embed: float) -> bool:
+    """Try once to put a ``boss-wall`` against one of the walls rising from ``surface``.
+
+    Args:
+        layout: the part being laid out (its base, random generator, obstacles and placed features).
+        surface: the surface the boss stands on (must be named by one of ``layout.base.walls``).
+        embed: burial depth below the surface.
+
+    Returns:
+        True when a boss was placed.
+    """
+    rng = layout.rng
+    feet = [w for w in layout.base.walls if w.surface == surface.name]
+    if not feet:
+        return False
+    foot = feet[int(rng.integers(len(feet)))]
+    p, q = np.array(foot.p, float), np.array(foot.q, float)
+    at = p + float(rng.random()) * (q - p)
+    site = SiteInfo(min(18.0, 0.25 * foot.height + 4.0), embed, surface.thickness, False)
+    spec = build_wall_boss(rng, site, foot.height)
+    if spec is None:
+        return False
+    a = spec.radius
+    # distance of the axis from each wall: inside the radius, but sunk by less than the wall thickness
+    lo = max(0.15 * a, a - foot.thickness + 0.8)
+    if lo >= 0.9 * a:
+        return False
+    centre = at.copy()
+    for n in foot.normals:
+        centre = centre + np.array(n) * float(rng.uniform(lo, 0.9 * a))
+    caps: dict[str, Capsule] = {surface.name: Capsule(tuple(centre), tuple(centre), a)}
+    for n, wall in zip(foot.normals, foot.walls):
+        if wall is None:
+            continue
+        name, to_u = wall
+        u = float(to_u(float(centre[0]), float(centre[1])))
+        caps[name] = Capsule((u, 0.0), (u, spec.params["height"]), a)
+    for name, cap in caps.items():
+        if any(cap.distance(o) < GAP for o in layout.obstacles.get(name, [])):
+            return False
+    frame = surface.frame_at(float(centre[0]), float(centre[1])).rotated(float(rng.uniform(0, 2 * math.pi)))
+    spec.params["corner"] = len(foot.normals) > 1
+    layout._add(spec, surface.name, frame, caps)
+    return True
+
+
+def place_rib_to_boss(layout: "_Layout", surface: "Surface", embed: float) -> bool:
+    """Try once to put a round boss with a straight rib running out of it (two features that touch: the
+    rib's end is buried in the boss wall, lower than the boss top, clear of the boss's hole).
+
+    Args:
+        layout: the part being laid out.
+        surface: a planar surface.
+        embed: burial depth below the surface.
+
+    Returns:
+        True when both were placed.
+    """
+    from ffc_cad.synth.bosses import build_boss
+    from ffc_cad.synth.ribs import build_rib
+    from ffc_cad.synth.shapes import cut_slope
+    from ffc_cad.synth.types import FeatureKind
+
+    rng = layout.rng
+    if surface.curvature_radius is not None:
+        return False
+    uv = surface.sample(rng)
+    room = surface.inner_distance(uv) - 2.5
+    if room < 30.0:
+        return False
+    boss = build_boss(FeatureKind.BOSS_ROUND, rng, SiteInfo(min(14.0, 0.3 * room), embed, surface.thickness,
+                                                            surface.through_ok))
+    if boss is None:
+        return False
+    b_h = float(boss.params["height"])
+    b_top = float(boss.params["b"]) - b_h * math.tan(math.radians(float(boss.params["draft_deg"])))
+    rh = float(boss.params["hole_r"])
+    rib = build_rib(FeatureKind.RIB_STRAIGHT, rng, SiteInfo(room - boss.radius, embed, surface.thickness))
+    if rib is None:
+        return False
+    t_half = float(rib.params["thickness"]) / 2
+    x0 = max(rh + 0.8, 0.3 * b_top)  # the rib's buried end: outside the hole, inside the boss wall
+    if math.hypot(x0, t_half) > b_top - 0.4:
+        return False
+    z_cut = b_h * float(rng.uniform(0.45, 0.9))
+    solid = rib.solid
+    if float(rib.params["height"]) > z_cut:
+        solid = cut_slope(solid, -rib.half_length, z_cut, rib.half_length, z_cut)
+        rib.params["height"] = z_cut
+    # move the rib so that it starts at x0 inside the boss and runs out along +x
+    import build123d as bd
+
+    shift = x0 + rib.half_length
+    rib.solid = bd.Pos(shift, 0, 0) * solid
+    if not rib.solid.is_valid or len(rib.solid.solids()) != 1:
+        return False
+    theta = float(rng.uniform(0, 2 * math.pi))
+    d = np.array([math.cos(theta), math.sin(theta)])
+    b_cap = Capsule(tuple(uv), tuple(uv), boss.radius)
+    end = uv + d * (x0 + 2 * rib.half_length)
+    r_cap = Capsule(tuple(uv + d * (boss.radius + rib.radius)), tuple(end), rib.radius)
+    if surface.inner_distance(end) < rib.radius + 2.5 or surface.inner_distance(uv) < boss.radius + 2.5:
+        return False
+    obstacles = layout.obstacles[surface.name]
+    if any(c.distance(o) < GAP for c in (b_cap, r_cap) for o in obstacles):
+        return False
+    frame = surface.frame_at(float(uv[0]), float(uv[1])).rotated(theta)
+    if layout._clashes(boss, frame, surface.name) or layout._clashes(rib, frame, surface.name):
+        return False
+    boss.params["rib_joined"] = True
+    rib.params["ends_in_boss"] = True
+    layout._add(boss, surface.name, frame, {surface.name: b_cap})
+    layout._add(rib, surface.name, frame, {surface.name: r_cap})
+    return True
