@@ -32,7 +32,7 @@ from pebble import ProcessExpired, ProcessPool
 from pebble.pool import process as _pebble_process
 
 __all__ = ["FinalError", "JobOutcome", "default_workers", "job_budget_s", "worker_pool", "shared_pool",
-           "stop_shared_pool", "run_with_fallbacks"]
+           "start_shared_pool", "stop_shared_pool", "run_with_fallbacks"]
 
 _DEFAULT_BUDGET_S = 120.0
 
@@ -156,6 +156,20 @@ def stop_shared_pool() -> None:
 atexit.register(stop_shared_pool)
 
 
+def start_shared_pool(workers: int | None = None, initializer: Callable[[], None] | None = None) -> ProcessPool:
+    """Start (or keep) the workers of :func:`shared_pool` now, so that they import while the caller
+    reads its model and part; returns the pool."""
+    key = (max(1, workers or default_workers()), initializer)
+    with _SHARED_LOCK:
+        if _SHARED["key"] != key:
+            stop_shared_pool()
+            pool = ProcessPool(max_workers=key[0], initializer=initializer,
+                               context=multiprocessing.get_context("spawn"))
+            pool.schedule(_noop)
+            _SHARED["pool"], _SHARED["key"] = pool, key
+        return _SHARED["pool"]
+
+
 @contextmanager
 def shared_pool(workers: int | None = None, initializer: Callable[[], None] | None = None) -> Iterator[ProcessPool]:
     """Like :func:`worker_pool`, but the workers are kept for the next call in this process.
@@ -165,16 +179,9 @@ def shared_pool(workers: int | None = None, initializer: Callable[[], None] | No
     by an exception (``KeyboardInterrupt`` included) kills them; otherwise they wait, idle, until the
     next call or the end of the interpreter. Not for concurrent use from several threads.
     """
-    key = (max(1, workers or default_workers()), initializer)
-    with _SHARED_LOCK:
-        if _SHARED["key"] != key:
-            stop_shared_pool()
-            pool = ProcessPool(max_workers=key[0], initializer=initializer,
-                               context=multiprocessing.get_context("spawn"))
-            pool.schedule(_noop)
-            _SHARED["pool"], _SHARED["key"] = pool, key
+    pool = start_shared_pool(workers, initializer)
     try:
-        yield _SHARED["pool"]
+        yield pool
     except BaseException:
         stop_shared_pool()
         raise
