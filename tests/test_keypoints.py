@@ -8,9 +8,11 @@ from scipy.spatial import cKDTree
 
 from ffc_cad.descriptors import describe
 from ffc_cad.descriptors.analytic import cylinder_shell, plane_grid, sphere
-from ffc_cad.descriptors.keypoints import n_keypoints_for, sample_keypoints
+from ffc_cad.descriptors.keypoints import keypoint_options, n_keypoints_for, sample_keypoints
 from ffc_cad.mesh.surface import SurfaceMesh
 from ffc_cad.params import Params
+
+OPTS = keypoint_options(Params())
 
 
 def _mesh(v, t, n) -> SurfaceMesh:
@@ -29,7 +31,7 @@ def test_n_keypoints_rounds() -> None:
 @pytest.mark.parametrize("k", [1, 37, 100])
 def test_unique_sorted_count(k: int) -> None:
     v, _, _ = sphere(8.0, 0.5)
-    idx = sample_keypoints(v, k, seed=3)
+    idx = sample_keypoints(v, k, **keypoint_options(Params(seed=3)))
     assert idx.dtype == np.int64 and idx.shape == (k,)
     assert len(np.unique(idx)) == k and np.all(np.diff(idx) > 0)
     assert idx.min() >= 0 and idx.max() < len(v)
@@ -37,21 +39,21 @@ def test_unique_sorted_count(k: int) -> None:
 
 def test_all_vertices_when_k_equals_n() -> None:
     v, _, _ = plane_grid(6, 5)
-    assert np.array_equal(sample_keypoints(v, len(v), seed=0), np.arange(len(v)))
+    assert np.array_equal(sample_keypoints(v, len(v), **OPTS), np.arange(len(v)))
 
 
 def test_deterministic_by_seed() -> None:
     v, _, _ = cylinder_shell(8.0, 20.0, 0.5)
     k = 60
-    a, b = sample_keypoints(v, k, seed=7), sample_keypoints(v, k, seed=7)
+    a, b = sample_keypoints(v, k, **keypoint_options(Params(seed=7))), sample_keypoints(v, k, **keypoint_options(Params(seed=7)))
     assert np.array_equal(a, b)
-    assert not np.array_equal(a, sample_keypoints(v, k, seed=8))
+    assert not np.array_equal(a, sample_keypoints(v, k, **keypoint_options(Params(seed=8))))
 
 
 def test_roughly_uniform() -> None:
     v, _, _ = plane_grid(81, 81, 0.5)  # 40 x 40 mm
     k = 64
-    idx = sample_keypoints(v, k, seed=0)
+    idx = sample_keypoints(v, k, **keypoint_options(Params(seed=0)))
     d, _ = cKDTree(v[idx]).query(v[idx], k=2)
     spacing = d[:, 1]
     assert spacing.std() / spacing.mean() < 0.3
@@ -64,11 +66,11 @@ def test_roughly_uniform() -> None:
 def test_bad_arguments() -> None:
     v, _, _ = plane_grid(4, 4)
     with pytest.raises(ValueError):
-        sample_keypoints(v, 0)
+        sample_keypoints(v, 0, **OPTS)
     with pytest.raises(ValueError):
-        sample_keypoints(v, len(v) + 1)
+        sample_keypoints(v, len(v) + 1, **OPTS)
     with pytest.raises(ValueError):
-        sample_keypoints(v[:, :2], 2)
+        sample_keypoints(v[:, :2], 2, **OPTS)
 
 
 def test_describe_too_small_raises() -> None:

@@ -217,7 +217,7 @@ def _mesh_with_gmsh(brep: Path, numbers: list[int], faces: list[TopoDS_Face], ta
     return xyz.reshape(-1, 3), per_face
 
 
-def tessellate_faces(part: CadPart, face_numbers: Iterable[int], target_edge_mm: float = 0.5,
+def tessellate_faces(part: CadPart, face_numbers: Iterable[int], target_edge_mm: float,
                      strategy: MeshStrategy = MeshStrategy.FRONTAL_DELAUNAY) -> SurfaceMesh:
     """One conformal, near-uniform triangle mesh of the selected faces, oriented out of the solid.
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ffc_cad.descriptors.fpfh import fpfh_descriptors
-from ffc_cad.descriptors.keypoints import n_keypoints_for, sample_keypoints
+from ffc_cad.descriptors.keypoints import keypoint_options, n_keypoints_for, sample_keypoints
 from ffc_cad.descriptors.pfh import pfh_descriptors
 from ffc_cad.descriptors.proportions import proportion_descriptor
 from ffc_cad.descriptors.thickness import thickness_histogram
@@ -71,9 +71,7 @@ def describe(mesh: SurfaceMesh, params: Params) -> FeatureDescriptor:
     # and large ones at most max_keypoints: the histograms are normalised, more points only add cost
     k = min(n, max(min(n_keypoints_for(n, params), params.max_keypoints), params.min_keypoints))
     t0 = time.perf_counter()
-    kp = sample_keypoints(mesh.vertices, k, seed=params.seed, max_iter=params.kmeans_max_iter,
-                          tol=params.kmeans_tol, seed_sample=params.kmeans_seed_sample,
-                          lloyd_sample=params.kmeans_lloyd_sample, polish_iter=params.kmeans_polish_iter)
+    kp = sample_keypoints(mesh.vertices, k, **keypoint_options(params))
     t1 = time.perf_counter()
     local = {"pfh": pfh_descriptors, "fpfh": fpfh_descriptors}.get(params.local_descriptor)
     if local is None:

@@ -20,7 +20,7 @@ from threadpoolctl import threadpool_limits
 
 from ffc_cad.params import Params
 
-__all__ = ["n_keypoints_for", "sample_keypoints"]
+__all__ = ["keypoint_options", "n_keypoints_for", "sample_keypoints"]
 
 
 def n_keypoints_for(n_vertices: int, params: Params) -> int:
@@ -38,9 +38,15 @@ def n_keypoints_for(n_vertices: int, params: Params) -> int:
     return int(np.floor(n_vertices / params.vertices_per_keypoint + 0.5))
 
 
-def sample_keypoints(vertices: np.ndarray, n_keypoints: int, *, seed: int = 0, max_iter: int = 30,
-                     tol: float = 1e-3, seed_sample: int = 2, lloyd_sample: int = 16,
-                     polish_iter: int = 1) -> np.ndarray:
+def keypoint_options(params: Params) -> dict[str, float | int]:
+    """The keyword settings of :func:`sample_keypoints` taken from ``params`` (their only home)."""
+    return {"seed": params.seed, "max_iter": params.kmeans_max_iter, "tol": params.kmeans_tol,
+            "seed_sample": params.kmeans_seed_sample, "lloyd_sample": params.kmeans_lloyd_sample,
+            "polish_iter": params.kmeans_polish_iter}
+
+
+def sample_keypoints(vertices: np.ndarray, n_keypoints: int, *, seed: int, max_iter: int,
+                     tol: float, seed_sample: int, lloyd_sample: int, polish_iter: int) -> np.ndarray:
     """Sample ``n_keypoints`` near-uniform key points among the vertices.
 
     Three steps, all sklearn, single-threaded, float32 on centred coordinates:
