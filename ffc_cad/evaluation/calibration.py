@@ -51,7 +51,8 @@ def reliability(confidence: Sequence[float], correct: Sequence[bool], n_bins: in
     """
     conf, ok = _arrays(confidence, correct)
     edges = np.linspace(0.0, 1.0, n_bins + 1)
-    idx = np.clip(np.searchsorted(edges, conf, side="right") - 1, 0, n_bins - 1)
+    # floor with a little slack: 0.6 with 5 bins belongs to [0.6, 0.8) despite 0.6000000000000001 edges
+    idx = np.clip(np.floor(conf * n_bins + 1e-9).astype(int), 0, n_bins - 1)
     out = []
     for b in range(n_bins):
         m = idx == b
