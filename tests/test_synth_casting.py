@@ -177,7 +177,7 @@ def test_wall_boss_merges_into_the_wall_without_breaking_through() -> None:
     """Bosses against a housing's inner walls touch the wall (their solid overlaps it) and never reach
     the outside faces of the wall."""
     seen = 0
-    for seed in range(12):
+    for seed in range(40):
         part = _part(Family.HOUSING, seed)
         p = part.base.params
         for f in part.features:

@@ -206,4 +206,6 @@ class LabelledShape:
             j = fmap.FindIndex(op.ModifiedShape(old.FindKey(i)))
             if j > 0:
                 owner[j - 1] = self.owner[i - 1]
+        if not _valid(new):  # rare: the moved copy fails the check its original passed; the caller retries
+            raise HistoryError("moved solid is invalid")
         return LabelledShape(new, owner)
