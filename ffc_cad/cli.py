@@ -213,6 +213,21 @@ def cmd_faces(args: argparse.Namespace) -> int:
     return ExitCode.OK
 
 
+def cmd_batch(args: argparse.Namespace) -> int:
+    from ffc_cad.batch import PartStatus, run_batch
+
+    res = run_batch(args.input, args.out_dir, features=args.features or "map-or-auto", model=args.model,
+                    mesh=args.mesh, workers=args.workers, scheduler=args.scheduler,
+                    timeout=args.timeout or None, progress=not args.quiet)
+    for row in res.rows:
+        if row.status is PartStatus.FAILED:
+            print(f"error: {row.error}", file=sys.stderr)
+    print(f"{len(res.rows)} parts: {res.count(PartStatus.OK)} classified ({res.n_features} features), "
+          f"{res.count(PartStatus.SKIPPED)} already done, {res.failed} failed, in {res.seconds:.1f} s "
+          f"({res.backend}); summary: {res.summary_jsonl}")
+    return ExitCode.PARTIAL if res.failed else ExitCode.OK
+
+
 def cmd_model(args: argparse.Namespace) -> int:
     from ffc_cad import api
 
@@ -227,7 +242,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="ffc",
         description="Free-form feature classification (boss / rib / other) on CAD models for FE meshing.",
-        epilog="Exit codes: 0 ok, 2 bad input (one-line error on stderr), 1 internal error, 130 interrupted.",
+        epilog="Exit codes: 0 ok, 2 bad input (one-line error on stderr), 3 a batch with failed parts, "
+        "1 internal error, 130 interrupted.",
     )
     parser.add_argument("--version", action="version", version=f"ffc {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -303,6 +319,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("part")
     p.add_argument("--json", action="store_true", help="JSON output")
     p.set_defaults(func=cmd_faces)
+
+    p = sub.add_parser("batch", help="classify a folder or list of parts, resumably, on local processes or Dask",
+                       description="Classify every part of INPUT_DIR (or listed in LIST.txt, one path a line) as "
+                       "'ffc classify' would, writing NAME.report.json and NAME.labeled.step to --out-dir, plus "
+                       "summary.jsonl and summary.csv. Re-running skips parts done with the same input, model "
+                       "and settings. A failing part never stops the batch. Exit code 3: some parts failed.")
+    p.add_argument("input", metavar="INPUT_DIR|LIST.txt")
+    p.add_argument("--out-dir", required=True, metavar="DIR")
+    p.add_argument("--features", choices=["auto", "maps"], default=None,
+                   help="auto: always extract; maps: always PART.features.json (default: the map when present, "
+                   "else auto)")
+    p.add_argument("--model", metavar="MODEL", help="model file (default: the bundled model)")
+    p.add_argument("--mesh", action="store_true", help="also write NAME.msh with the feature meshing rules")
+    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: FFC_WORKERS or CPUs)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="Dask scheduler, e.g. tcp://host:8786 (default: $FFC_DASK_SCHEDULER; none = local)")
+    p.add_argument("--timeout", type=float, default=600.0,
+                   help="seconds per part before it is stopped and reported (default %(default)s; 0 = none)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_batch)
 
     p = sub.add_parser("model", help="show what a model file holds (default: the bundled model)")
     p.add_argument("model", nargs="?", default=None)

@@ -17,6 +17,7 @@ class ExitCode(IntEnum):
     OK = 0
     INTERNAL = 1  #: an unexpected failure (a bug): the only case that prints a traceback
     BAD_INPUT = 2  #: bad input file, feature map, model file, arguments or output path
+    PARTIAL = 3  #: a batch finished, but some parts failed (see its summary)
     INTERRUPTED = 130
 
 
