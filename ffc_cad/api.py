@@ -250,6 +250,7 @@ def train(
     out: str | Path | None = None,
     progress: Callable[[int, int, str], None] | None = None,
     workers: int | None = None,
+    scheduler: str | None = None,
 ):
     """Train a classifier on a folder of ``PART.step`` + ``PART.features.json`` pairs.
 
@@ -259,6 +260,7 @@ def train(
         out: when given, save the model there (atomically).
         progress: called as ``progress(done, total, part)``.
         workers: worker processes for description.
+        scheduler: describe on this Dask cluster (default ``$FFC_DASK_SCHEDULER``; none = local).
 
     Returns:
         The fitted ``FeatureClassifier``.
@@ -267,7 +269,7 @@ def train(
     from ffc_cad.pipeline import describe_dataset
 
     params = params or Params()
-    data = describe_dataset(dataset_dir, params, progress=progress, workers=workers)
+    data = describe_dataset(dataset_dir, params, progress=progress, workers=workers, scheduler=scheduler)
     if len(set(data.labels)) < 2:
         raise InputError("training needs at least two classes", dataset_dir)
     clf = FeatureClassifier(

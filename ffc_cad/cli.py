@@ -103,7 +103,8 @@ def cmd_train(args: argparse.Namespace) -> int:
             "target_edge_mm": args.edge_mm,
         }
     )
-    clf = api.train(args.dataset, params=params, out=out, progress=_progress_printer("describing"), workers=args.workers)
+    clf = api.train(args.dataset, params=params, out=out, progress=_progress_printer("describing"), workers=args.workers,
+                    scheduler=args.scheduler)
     for fid, reason in clf.metadata_.get("skipped", []):
         print(f"warning: left out {fid}: {reason}", file=sys.stderr)
     counts = {str(c): int((clf.labels_ == i).sum()) for i, c in enumerate(clf.classes_)}
@@ -279,6 +280,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="weight of the orientation-and-proportion block; 0 = the paper's vector (default %(default)s)")
     p.add_argument("--edge-mm", type=float, default=d.target_edge_mm, help="mesh edge length (default %(default)s mm)")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: CPU count)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="describe on a Dask cluster (default: $FFC_DASK_SCHEDULER)")
     p.set_defaults(func=cmd_train)
 
     p = sub.add_parser("synth", help="generate labelled synthetic parts with build123d", description=(

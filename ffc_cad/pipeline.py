@@ -7,10 +7,8 @@ works on descriptors only.
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
@@ -178,6 +176,7 @@ def describe_dataset(
     params: Params,
     progress: Progress | None = None,
     workers: int | None = None,
+    scheduler: str | None = None,
 ) -> DatasetDescriptors:
     """Tessellate and describe every labelled feature of a dataset folder.
 
@@ -189,35 +188,39 @@ def describe_dataset(
         params: method parameters.
         progress: called as ``progress(done, total, name)`` after each part.
         workers: worker processes (default :func:`default_workers`).
+        scheduler: a Dask scheduler address to describe on a cluster (default ``$FFC_DASK_SCHEDULER``).
 
     Raises:
         InputError: no feature maps, an unlabelled feature, or any bad part or map.
     """
+    from ffc_cad.batch.backends import make_backend
+
     maps = find_feature_maps(Path(dataset_dir))
     jobs = [(str(m), params.to_dict()) for m in maps]
-    n_workers = min(workers or default_workers(), len(jobs))
+    # local processes (inline for one worker), or a Dask cluster when scheduler / FFC_DASK_SCHEDULER is set
+    backend = make_backend(min(workers or default_workers(), len(jobs)), scheduler, isolate=False)
+    parts: list[tuple | None] = [None] * len(jobs)
+    runs = backend.run(_describe_map, jobs)
+    try:
+        for n_done, outcome in enumerate(runs, start=1):
+            if outcome.exception is not None:
+                raise outcome.exception
+            if not outcome.ok:
+                raise InputError(outcome.error or "failed", maps[outcome.index])
+            parts[outcome.index] = outcome.value
+            if progress is not None:
+                progress(n_done, len(jobs), maps[outcome.index].name)
+    finally:
+        runs.close()
+        backend.close()
     result = DatasetDescriptors([], [], [], [], [])
-
-    def _collect(i: int, res: tuple) -> None:
-        d, lab, ids, nv, tm, sk = res
+    for d, lab, ids, nv, tm, sk in parts:  # type: ignore[misc]  # in map order: independent of the workers
         result.skipped += sk
         result.descriptors += d
         result.labels += lab
         result.ids += ids
         result.n_vertices += nv
         result.timings += tm
-        if progress is not None:
-            progress(i + 1, len(jobs), maps[i].name)
-
-    if n_workers <= 1:
-        for i, job in enumerate(jobs):
-            _collect(i, _describe_map(job))
-    else:
-        # spawn, not fork: OCCT and gmsh keep global state that must not be shared with a child
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=n_workers, mp_context=ctx) as pool:
-            for i, res in enumerate(pool.map(_describe_map, jobs)):
-                _collect(i, res)
     return result
 
 

@@ -159,9 +159,11 @@ def run_batch(
         journal.add(rows[i])
     backend = make_backend(workers, scheduler, setup=WorkerSetup(install_model, (model_sha, model_bytes)))
     finished = False
+    runs = None
     try:
         todo_inputs = [inputs[i] for i in todo]
-        for outcome in backend.run(task, _Jobs(make_job, todo_inputs), timeout=timeout):
+        runs = backend.run(task, _Jobs(make_job, todo_inputs), timeout=timeout)
+        for outcome in runs:
             i = todo[outcome.index]
             inp = inputs[i]
             res: PartResult | None = outcome.value
@@ -176,6 +178,8 @@ def run_batch(
             bar.part_done(inp.name, rows[i].status.value)
         finished = True
     finally:
+        if runs is not None:
+            runs.close()  # stops what is still in flight (interrupt, error)
         backend.close()
         bar.close()
         journal.close(remove=finished)
