@@ -13,7 +13,7 @@ setup: $(VENV)/.installed
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/pip install --quiet -e '.[test,cluster]'
 	touch $@
 
 demo: setup
@@ -47,7 +47,7 @@ samples: setup
 	$(BIN)/python samples/make_samples.py
 
 bench: setup
-	$(BIN)/python benchmarks/pipeline.py
+	$(BIN)/python benchmarks/pipeline.py && $(BIN)/python benchmarks/batch.py
 
 clean:
 	rm -rf $(OUT) build .pytest_cache

@@ -89,6 +89,10 @@ def _error_text(exc: BaseException) -> str:
     return msg or exc.__class__.__name__
 
 
+def _ready() -> None:
+    """A no-op task: done once its worker process is up."""
+
+
 def _run_setup(setup: WorkerSetup | None) -> None:
     if setup is not None:
         setup.fn(*setup.args)
@@ -117,8 +121,13 @@ class LocalBackend:
     def _pool(self) -> ProcessPoolExecutor:
         # spawn, not fork: OCCT and gmsh keep global state that must not be shared with a child
         ctx = multiprocessing.get_context("spawn")
-        return ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx, initializer=_run_setup,
+        pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx, initializer=_run_setup,
                                    initargs=(self.setup,))
+        # start every worker (and its setup) before the first task: a task's time limit then counts
+        # its own work, not a process start that takes seconds on a loaded machine
+        for fut in [pool.submit(_ready) for _ in range(self.workers)]:
+            fut.result()
+        return pool
 
     def run(self, fn: Callable[[Any], Any], items: Sequence[Any], timeout: float | None = None) -> Iterator[TaskOutcome]:
         if not self.isolate and self.workers <= 1:
