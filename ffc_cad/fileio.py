@@ -13,7 +13,7 @@ from typing import Callable, Iterator
 
 from ffc_cad.errors import OutputError
 
-__all__ = ["atomic_output", "atomic_write_text", "atomic_write_bytes", "check_writable"]
+__all__ = ["atomic_output", "atomic_write_text", "atomic_write_bytes", "check_writable", "prepare_output_dir"]
 
 
 def check_writable(path: Path) -> None:
@@ -32,6 +32,24 @@ def check_writable(path: Path) -> None:
         raise OutputError("output folder is not writable", path)
     if path.exists() and not os.access(path, os.W_OK):
         raise OutputError("output file is not writable", path)
+
+
+def prepare_output_dir(out_dir: str | os.PathLike[str]) -> Path:
+    """Create an output folder (and its parents) when missing.
+
+    Raises:
+        OutputError: the path is a file, cannot be created or is not writable.
+    """
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise OutputError("output path exists and is not a folder", out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"cannot create output folder ({exc.strerror or exc.__class__.__name__})", out) from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise OutputError("output folder is not writable", out)
+    return out
 
 
 @contextlib.contextmanager

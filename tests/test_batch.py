@@ -199,3 +199,17 @@ def test_dask_batch_killed_midway_then_completed(library, cluster, tmp_path) -> 
     assert {n for n, r in rows.items() if r["status"] == "skipped"} == done_before
     assert {n for n, r in rows.items() if r["status"] == "ok"} == set(library["ref"]) - done_before
     _check_labelled(out, library["ref"], rows)
+
+
+def test_describe_dataset_on_the_cluster_matches_local(library, cluster) -> None:
+    import numpy as np
+
+    from ffc_cad.params import Params
+    from ffc_cad.pipeline import describe_dataset
+
+    gen = library["root"] / "gen"  # labelled: PART.step + PART.features.json with labels
+    local = describe_dataset(gen, Params(), workers=1)
+    remote = describe_dataset(gen, Params(), scheduler=cluster)
+    assert remote.ids == local.ids and remote.labels == local.labels and len(local.ids) >= 4
+    for a, b in zip(local.descriptors, remote.descriptors):
+        assert np.array_equal(a.pfh, b.pfh) and np.array_equal(a.th, b.th) and np.array_equal(a.shape, b.shape)

@@ -15,8 +15,8 @@ from ffc_cad.batch.progress import BatchProgress
 from ffc_cad.batch.resume import done_report, job_key, sha256
 from ffc_cad.batch.summary import Journal, PartStatus, SummaryRow, write_summary
 from ffc_cad.batch.task import PartJob, PartResult, classify_job, install_model, mesh_available
-from ffc_cad.errors import InputError, OutputError
-from ffc_cad.fileio import atomic_write_bytes, atomic_write_text
+from ffc_cad.errors import InputError
+from ffc_cad.fileio import atomic_write_bytes, atomic_write_text, prepare_output_dir
 
 __all__ = ["DEFAULT_TIMEOUT_S", "BatchSummary", "run_batch"]
 
@@ -60,15 +60,6 @@ class _Jobs(Sequence):
 
     def __getitem__(self, i):  # type: ignore[override]
         return self._make(self._inputs[i])
-
-
-def _prepare_out_dir(out_dir: Path) -> None:
-    if out_dir.exists() and not out_dir.is_dir():
-        raise OutputError("--out-dir is not a folder", out_dir)
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise OutputError(f"cannot create the output folder ({exc.__class__.__name__})", out_dir) from None
 
 
 def run_batch(
@@ -120,7 +111,7 @@ def run_batch(
     model_bytes = model_path.read_bytes()
     model_sha = sha256(model_bytes)
     params = api.model_params(clf).to_dict()
-    _prepare_out_dir(out)
+    prepare_output_dir(out)
 
     def outputs(name: str) -> list[Path]:
         return [out / f"{name}{STEP_SUFFIX}"] + ([out / f"{name}{MESH_SUFFIX}"] if mesh else [])

@@ -16,7 +16,7 @@ import numpy as np
 
 from ffc_cad.errors import InputError, OutputError
 from ffc_cad.featuremap import make_feature_map, save_feature_map
-from ffc_cad.fileio import atomic_output, atomic_write_text
+from ffc_cad.fileio import atomic_output, atomic_write_text, prepare_output_dir
 from ffc_cad.synth.assemble import BuiltPart, build_part
 from ffc_cad.synth.history import HistoryError
 from ffc_cad.synth.stepio import match_faces, write_step
@@ -249,16 +249,7 @@ def _params(built: BuiltPart) -> dict[str, dict[str, object]]:
 
 
 def _prepare_dir(out_dir: str | os.PathLike[str]) -> Path:
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise OutputError("output path exists and is not a folder", out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise OutputError(f"cannot create output folder ({exc.strerror or exc.__class__.__name__})", out) from None
-    if not os.access(out, os.W_OK | os.X_OK):
-        raise OutputError("output folder is not writable", out)
-    return out
+    return prepare_output_dir(out_dir)
 
 
 def _write_part(built: BuiltPart, out: Path, stem: str) -> dict[str, int]:
