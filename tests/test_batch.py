@@ -213,3 +213,19 @@ def test_describe_dataset_on_the_cluster_matches_local(library, cluster) -> None
     assert remote.ids == local.ids and remote.labels == local.labels and len(local.ids) >= 4
     for a, b in zip(local.descriptors, remote.descriptors):
         assert np.array_equal(a.pfh, b.pfh) and np.array_equal(a.th, b.th) and np.array_equal(a.shape, b.shape)
+
+
+def test_bad_arguments_are_one_line_errors(library, tmp_path, capsys) -> None:
+    assert cli.main(["batch", str(tmp_path / "none"), "--out-dir", str(tmp_path / "o")]) == ExitCode.BAD_INPUT
+    assert capsys.readouterr().err.strip().count("\n") == 0
+    (tmp_path / "file").write_text("x")
+    rc = cli.main(["batch", str(library["good"]), "--out-dir", str(tmp_path / "file")])
+    assert rc == ExitCode.BAD_INPUT and "not a folder" in capsys.readouterr().err
+    rc = cli.main(["batch", str(library["good"]), "--out-dir", str(tmp_path / "o"), "--model", str(tmp_path / "file")])
+    assert rc == ExitCode.BAD_INPUT and "model" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()  # nothing written before the arguments are checked
+    from ffc_cad.batch.task import mesh_available
+
+    if not mesh_available():
+        rc = cli.main(["batch", str(library["good"]), "--out-dir", str(tmp_path / "o"), "--mesh"])
+        assert rc == ExitCode.BAD_INPUT and "ffc mesh" in capsys.readouterr().err
