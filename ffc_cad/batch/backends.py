@@ -94,6 +94,11 @@ def _ready() -> None:
 
 
 def _run_setup(setup: WorkerSetup | None) -> None:
+    from threadpoolctl import threadpool_limits
+
+    # one BLAS/OpenMP thread per worker process, as Dask's nanny does: the parallelism is the processes,
+    # and N workers x N BLAS threads oversubscribe the cores (measured: 2 workers were 1.06x 1 worker)
+    threadpool_limits(limits=1)
     if setup is not None:
         setup.fn(*setup.args)
 
