@@ -76,17 +76,30 @@ def install_model(sha: str, data: bytes) -> None:
         _MODELS[sha] = load_model(path)
 
 
-def mesh_available() -> bool:
-    """Whether this installation has ``ffc mesh`` (:func:`ffc_cad.mesh_part`)."""
+def _mesher() -> Any:
+    """``ffc_cad.mesh_part(part, labels, out=...)`` of ``ffc mesh`` (issue 12), or None when absent."""
+    import importlib
+
     import ffc_cad
 
-    return callable(getattr(ffc_cad, "mesh_part", None))
+    fn = getattr(ffc_cad, "mesh_part", None)
+    if fn is None:
+        try:
+            fn = importlib.import_module("ffc_cad.mesh_part")
+        except ImportError:
+            return None
+    if not callable(fn):  # the module: its function of the same name
+        fn = getattr(fn, "mesh_part", None)
+    return fn if callable(fn) else None
+
+
+def mesh_available() -> bool:
+    """Whether this installation has ``ffc mesh`` (:func:`ffc_cad.mesh_part`)."""
+    return _mesher() is not None
 
 
 def _mesh(part: Path, report_path: Path, out: Path) -> None:
-    import ffc_cad
-
-    ffc_cad.mesh_part(part, report_path, out=out)  # type: ignore[attr-defined]
+    _mesher()(part, report_path, out=out)
 
 
 def classify_job(job: PartJob) -> PartResult:
