@@ -13,7 +13,7 @@ setup: $(VENV)/.installed
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[build123d,synth,meshes,plots,test]'
+	$(BIN)/pip install --quiet -e '.[build123d,synth,meshes,plots,test,cluster]'
 	touch $@
 
 demo: setup

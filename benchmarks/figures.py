@@ -7,8 +7,8 @@ Writes, with the bundled model's recipe (the shipped one) and the paper's recipe
 * ``docs/evaluation/holdout-*/``: the bundled model (and its paper-recipe twin: same codebook, the
   stored blocks re-weighted, identical to training with that recipe) scored on data it never saw:
   the paper-like set of seed 1, ``benchmarks/holdout/parts`` (an independent generator),
-  ``benchmarks/holdout/realparts`` (hand-labelled real parts, when ``../shared/realparts`` exists) and
-  ``samples/``;
+  ``benchmarks/holdout2/parts`` (a second generator), ``benchmarks/realparts`` (the hand-labelled real-part
+  development set, when ``../shared/realparts`` exists) and ``samples/``;
 * ``docs/benchmarks/pipeline.json|md``: ``benchmarks/pipeline.py``'s identification timings;
 * ``docs/evaluation/figures.json|md``: the numbers of the README tables, and the tables;
 * README.md: each table between its ``<!-- figures:NAME -->`` markers.
@@ -104,8 +104,10 @@ def _generalisation(eval_dir: Path, model, shipped, paper, workers: int | None) 
     sets = [("paper-like-s1", "generated paper-like set, seed 1", BUILD / "paper-like-s1"),
             ("independent-generator", "independent generator, `benchmarks/holdout/parts` (written without reading ours)",
              ROOT / "benchmarks" / "holdout" / "parts"),
-            ("realparts", "hand-labelled features of the real parts in `../shared/realparts`",
-             ROOT / "benchmarks" / "holdout" / "realparts"),
+            ("holdout2", "second generator, `benchmarks/holdout2/parts` (other families and ranges)",
+             ROOT / "benchmarks" / "holdout2" / "parts"),
+            ("realparts", "real-part development set, `benchmarks/realparts` (hand-labelled, 19 parts)",
+             ROOT / "benchmarks" / "realparts"),
             ("samples", "`samples/`", ROOT / "samples")]
     out = []
     recipes = {"shipped": with_recipe(model, shipped), "paper": with_recipe(model, paper)}

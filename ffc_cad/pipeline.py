@@ -309,6 +309,7 @@ def describe_dataset(
     params: Params,
     progress: Progress | None = None,
     workers: int | None = None,
+    scheduler: str | None = None,
 ) -> DatasetDescriptors:
     """Tessellate and describe every labelled feature of a dataset folder (:func:`describe_labelled_maps`).
 
@@ -319,12 +320,21 @@ def describe_dataset(
         params: method parameters.
         progress: called as ``progress(done, total, name)`` after each part.
         workers: worker processes (default :func:`ffc_cad.workers.default_workers`).
+        scheduler: a Dask scheduler address to describe on a cluster (default ``$FFC_DASK_SCHEDULER``);
+            each cluster worker describes whole parts.
 
     Raises:
         InputError: no feature maps, an unlabelled feature, or any bad part or map.
     """
+    from ffc_cad.batch.backends import scheduler_address
+
+    maps = find_feature_maps(Path(dataset_dir))
+    if scheduler_address(scheduler) is None:
+        parts = describe_labelled_maps(maps, params, progress, workers)
+    else:
+        parts = _describe_on_cluster(maps, params, progress, scheduler)
     result = DatasetDescriptors([], [], [], [], [])
-    for lp in describe_labelled_maps(find_feature_maps(Path(dataset_dir)), params, progress, workers):
+    for lp in parts:  # in map order: independent of the workers
         result.skipped += lp.skipped
         result.descriptors += [d.descriptor for d in lp.described]
         result.labels += [d.feature.label for d in lp.described]  # type: ignore[misc]
@@ -332,3 +342,33 @@ def describe_dataset(
         result.n_vertices += [d.n_vertices for d in lp.described]
         result.timings += [d.timings for d in lp.described]
     return result
+
+
+def _describe_one_map(job: tuple[str, dict]) -> LabelledPart:
+    """A cluster task: one labelled map described by the worker (one feature process, no meshes kept)."""
+    map_path, params_dict = job
+    return describe_labelled_maps([map_path], Params.from_dict(params_dict), workers=1)[0]
+
+
+def _describe_on_cluster(maps: Sequence[Path], params: Params, progress: Progress | None,
+                         scheduler: str | None) -> list[LabelledPart]:
+    """:func:`describe_labelled_maps` part by part on a Dask cluster (workers read the maps by path)."""
+    from ffc_cad.batch.backends import make_backend
+
+    jobs = [(str(m), params.to_dict()) for m in maps]
+    backend = make_backend(len(jobs), scheduler, isolate=False)
+    parts: list[LabelledPart | None] = [None] * len(jobs)
+    runs = backend.run(_describe_one_map, jobs)
+    try:
+        for n_done, outcome in enumerate(runs, start=1):
+            if outcome.exception is not None:
+                raise outcome.exception
+            if not outcome.ok:
+                raise InputError(outcome.error or "failed", maps[outcome.index])
+            parts[outcome.index] = outcome.value
+            if progress is not None:
+                progress(n_done, len(jobs), maps[outcome.index].name)
+    finally:
+        runs.close()
+        backend.close()
+    return parts  # type: ignore[return-value]
