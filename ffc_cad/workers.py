@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import atexit
 import multiprocessing
+import multiprocessing.util
 import os
 import threading
 import time
@@ -154,6 +155,9 @@ def stop_shared_pool() -> None:
 
 
 atexit.register(stop_shared_pool)
+# atexit does not run in a multiprocessing child (e.g. an ``ffc batch`` worker), whose exit joins its
+# children first: a multiprocessing finalizer stops the workers before that join, or the exit waits for ever
+multiprocessing.util.Finalize(None, stop_shared_pool, exitpriority=100)
 
 
 def start_shared_pool(workers: int | None = None, initializer: Callable[[], None] | None = None) -> ProcessPool:
