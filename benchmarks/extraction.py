@@ -136,7 +136,8 @@ def score_dev_set(dev: Path, steps: Path) -> dict[str, Any] | None:
             rows.append(score_part(step, load_feature_map(fm).features))
         except InputError as exc:  # e.g. a surface model the reader does not load yet
             missing.append({"map": fm.name, "features": n, "problem": str(exc).split(": ")[-1]})
-    return {"folder": str(dev), "rows": rows, "missing_parts": missing, "total": _totals(rows)}
+    shown = dev.resolve().relative_to(REPO) if dev.resolve().is_relative_to(REPO) else dev  # no machine paths
+    return {"folder": str(shown), "rows": rows, "missing_parts": missing, "total": _totals(rows)}
 
 
 def _dataset(root: Path, seed: int, parts: int) -> Path:

@@ -38,10 +38,11 @@ from OCP.gp import gp_Pnt, gp_Vec
 from OCP.GProp import GProp_GProps
 from OCP.TopAbs import TopAbs_FACE
 from OCP.TopExp import TopExp_Explorer
-from OCP.TopoDS import TopoDS, TopoDS_Compound, TopoDS_Face, TopoDS_Shape
+from OCP.TopoDS import TopoDS_Compound, TopoDS_Face, TopoDS_Shape
 from scipy.optimize import linear_sum_assignment
 
 from ffc_cad.cad._quiet import quiet_stdout
+from ffc_cad.cad.occt import as_face
 from ffc_cad.cad.reader import CadPart
 from ffc_cad.errors import InputError
 from ffc_cad.mesh.surface import SurfaceMesh, vertex_normals
@@ -279,7 +280,7 @@ def _read_faces_brep(path: Path) -> list[TopoDS_Face]:
     out: list[TopoDS_Face] = []
     exp = TopExp_Explorer(shape, TopAbs_FACE)
     while exp.More():  # the order they were added in
-        out.append(TopoDS.Face(exp.Current()))
+        out.append(as_face(exp.Current()))
         exp.Next()
     return out
 

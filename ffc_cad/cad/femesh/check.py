@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 from OCP.BRepAdaptor import BRepAdaptor_Curve
 from OCP.GCPnts import GCPnts_UniformAbscissa
-from OCP.TopoDS import TopoDS
+from ffc_cad.cad.occt import as_edge
 from scipy.spatial import cKDTree
 
 from ffc_cad.cad.femesh.targets import CircleTarget, EdgeTarget, RuleTargets, edge_table
@@ -195,7 +195,7 @@ def _edge_polyline(edge, length: float) -> tuple[np.ndarray, float]:  # noqa: AN
 
 
 def _measure_edge(t: EdgeTarget, emap, pts: np.ndarray, tree: cKDTree) -> RuleMeasure:  # noqa: ANN001
-    poly, h = _edge_polyline(TopoDS.Edge(emap.FindKey(t.edge)), t.length)
+    poly, h = _edge_polyline(as_edge(emap.FindKey(t.edge)), t.length)
     tol = max(0.75 * h, 1e-6)
     lo, hi = poly.min(axis=0) - tol, poly.max(axis=0) + tol
     centre = 0.5 * (lo + hi)

@@ -31,7 +31,7 @@ import numpy as np
 from OCP.BRepGProp import BRepGProp
 from OCP.BRepTools import BRepTools
 from OCP.GProp import GProp_GProps
-from OCP.TopoDS import TopoDS
+from ffc_cad.cad.occt import as_edge
 
 from ffc_cad.cad._quiet import quiet_stdout
 from ffc_cad.cad.femesh.features import PART_GROUP, LabelledFeature, group_name
@@ -105,7 +105,7 @@ def _verify_curves(part: CadPart, n_curves: int) -> None:
     scale = max(math.dist((xmin, ymin, zmin), (xmax, ymax, zmax)), 1e-9)
     for k in range(1, n_curves + 1):
         props = GProp_GProps()
-        BRepGProp.LinearProperties_s(TopoDS.Edge(emap.FindKey(k)), props)
+        BRepGProp.LinearProperties_s(as_edge(emap.FindKey(k)), props)
         c = props.CentreOfMass()
         gc = gmsh.model.occ.getCenterOfMass(1, k)
         if (abs(props.Mass() - gmsh.model.occ.getMass(1, k)) > 1e-6 * max(props.Mass(), 1.0)

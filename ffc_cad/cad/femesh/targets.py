@@ -24,8 +24,10 @@ from OCP.GeomAbs import GeomAbs_CurveType
 from OCP.GProp import GProp_GProps
 from OCP.TopAbs import TopAbs_EDGE
 from OCP.TopExp import TopExp, TopExp_Explorer
-from OCP.TopoDS import TopoDS, TopoDS_Edge
-from OCP.collections import IndexedMap_TopoDS_Shape_TopTools_ShapeMapHasher as _ShapeMap
+from OCP.TopoDS import TopoDS_Edge
+
+from ffc_cad.cad.occt import IndexedMapOfShape as _ShapeMap
+from ffc_cad.cad.occt import as_edge
 
 from ffc_cad.cad.adjacency import CONVEX, SMOOTH, _edge_convexity, _face_curvature
 from ffc_cad.cad.femesh.features import LabelledFeature, group_name
@@ -133,7 +135,7 @@ def edge_table(part: CadPart) -> tuple[_ShapeMap, dict[int, list[tuple[int, obje
     for n, face in enumerate(part.faces, start=1):
         exp = TopExp_Explorer(face, TopAbs_EDGE)
         while exp.More():
-            e = TopoDS.Edge(exp.Current())
+            e = as_edge(exp.Current())
             faces_of.setdefault(emap.FindIndex(e), []).append((n, e.Orientation(), e))
             exp.Next()
     return emap, faces_of
@@ -195,13 +197,13 @@ def find_targets(part: CadPart, features: list[LabelledFeature], rules: MeshRule
         name = group_name(feat.label, feat.id)
         mine = set(feat.faces)
         edges = sorted({k for k, own in faces_of.items() if any(n in mine for n, _, _ in own)})
-        edges = [k for k in edges if not BRep_Tool.Degenerated_s(TopoDS.Edge(emap.FindKey(k)))]
+        edges = [k for k in edges if not BRep_Tool.Degenerated_s(as_edge(emap.FindKey(k)))]
         if cls.size_mm is not None:
             for n in feat.faces:
                 out.face_sizes[n] = min(out.face_sizes.get(n, math.inf), cls.size_mm)
         if cls.nodes_around_step_deg is not None:
             for k in edges:
-                t = _circle(name, k, TopoDS.Edge(emap.FindKey(k)), cls.nodes_around_step_deg)
+                t = _circle(name, k, as_edge(emap.FindKey(k)), cls.nodes_around_step_deg)
                 if t is not None:
                     out.circles.append(t)
         if cls.ridge_max_spacing_mm is not None:
@@ -222,7 +224,7 @@ def find_targets(part: CadPart, features: list[LabelledFeature], rules: MeshRule
                     "crest" if any(n in crest_faces for n, _, _ in own) else "")
                 if not why:
                     continue
-                e = TopoDS.Edge(emap.FindKey(k))
+                e = as_edge(emap.FindKey(k))
                 length = _edge_length(e)
                 v0, v1 = TopExp.FirstVertex_s(e), TopExp.LastVertex_s(e)
                 closed = v0.IsSame(v1)
