@@ -85,7 +85,7 @@ def test_mesh_file_input_matches_step_input(tmp_path):
     fmap = load_feature_map(SAMPLES / "bracket.features.json")
     cad = load_part(fmap.part_path())
     feat = fmap.features[0]
-    mesh = tessellate_faces(cad, list(feat.faces))
+    mesh = tessellate_faces(cad, list(feat.faces), ffc_cad.load_model().params_.target_edge_mm)
     stl = tmp_path / "feature.stl"
     _write_stl(stl, mesh.vertices, mesh.triangles)
     from_mesh = ffc_cad.classify(stl)
