@@ -324,13 +324,36 @@ def test_run_evaluation_skips_unusable_features(tmp_path, monkeypatch):
             descriptor.keypoints = np.arange(k)
             descriptor.shape = np.full(12, 0.5)  # the shipped model reads this block; equal for all: neutral
 
-    def fake_describe(part_path, features, params, part=None):
-        if any(f.id.startswith("tiny") for f in features):
-            raise InputError(f"feature {features[-1].id!r}: feature mesh too small", part_path)
-        return [Described(f, by_id[(Path(part_path).name, f.id)]) for f in features]
+    # the CAD stage is faked at the worker boundary: the real training loader (checks, skip reporting)
+    # runs, but each feature job returns its synthetic descriptor instead of meshing in a worker
+    import contextlib
 
-    monkeypatch.setattr(pipeline, "describe_part_features", fake_describe)
-    monkeypatch.setenv("FFC_WORKERS", "1")  # the fakes live in this process
+    import ffc_cad.featurejobs as featurejobs
+    from ffc_cad.workers import JobOutcome
+
+    from types import SimpleNamespace
+
+    def fake_jobs(part, features, params, folder, where, keep_mesh=True, prefix=""):
+        return [SimpleNamespace(part=Path(where).name, feat=f, edge_mm=0.5, area_mm2=1.0) for f in features]
+
+    def fake_run(pool, jobs, on_done=None):
+        out = []
+        for j, job in enumerate(jobs):
+            part_name, feat = job.part, job.feat
+            if feat.id.startswith("tiny"):
+                res = JobOutcome(error=f"{part_name}: feature {feat.id!r}: feature mesh too small")
+            else:
+                d = Described(feat, by_id[(part_name, feat.id)])
+                res = JobOutcome(value=featurejobs.FeatureResultData(d.mesh, len(d.mesh.vertices), {},
+                                                                      d.descriptor, d.timings), attempt="fake")
+            out.append(res)
+            if on_done is not None:
+                on_done(j, res)
+        return out
+
+    monkeypatch.setattr(featurejobs, "feature_jobs", fake_jobs)
+    monkeypatch.setattr(featurejobs, "run_feature_jobs", fake_run)
+    monkeypatch.setattr(pipeline, "worker_pool", lambda *a, **k: contextlib.nullcontext())
     monkeypatch.setattr(reader, "load_part", lambda path: type("Part", (), {"n_faces": 100})())
     clear_memo()
     rep = run_evaluation(tmp_path, folds=3, report_dir=tmp_path / "rep", params=Params(n_words=5), progress=False,

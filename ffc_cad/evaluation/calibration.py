@@ -123,6 +123,11 @@ def calibration_md(block: dict[str, object], title: str) -> list[str]:
         lines.append(f"| {b['lo']:.1f}-{b['hi']:.1f} | {b['count']} | {b['mean_confidence']:.3f} | {b['accuracy']:.3f} | `{bar}` |")
     lines += ["", f"Expected calibration error (ECE, {block['n_bins']} bins): {block['ece']:.3f}. "
               f"Abstain threshold {ab['threshold']:.2f}: {100 * ab['abstain_rate']:.1f} % of features marked "
-              f"`uncertain`; accuracy of the others {ab['accuracy_kept']:.3f}, of the uncertain "
-              f"{ab['accuracy_uncertain']:.3f}.", ""]
+              f"`uncertain`; accuracy of the others {_num(ab['accuracy_kept'])}, of the uncertain "
+              f"{_num(ab['accuracy_uncertain'])}.", ""]
     return lines
+
+
+def _num(x: float | None) -> str:
+    """A 3-decimal figure, or "–" where there is nothing to measure (e.g. no uncertain feature)."""
+    return "–" if x is None else f"{x:.3f}"
