@@ -12,6 +12,7 @@ import json
 import os
 from pathlib import Path
 
+from ffc_cad import fileio
 from ffc_cad.errors import OutputError
 
 __all__ = ["MANIFEST", "prepare_output_dir"]
@@ -45,15 +46,7 @@ def prepare_output_dir(out_dir: str | os.PathLike[str], overwrite: bool) -> Path
         OutputError: not a folder, not creatable or writable, or not empty (without ``overwrite``, or
             holding files no ``ffc synth`` wrote).
     """
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise OutputError("output path exists and is not a folder", out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise OutputError(f"cannot create output folder ({exc.strerror or exc.__class__.__name__})", out) from None
-    if not os.access(out, os.W_OK | os.X_OK):
-        raise OutputError("output folder is not writable", out)
+    out = fileio.prepare_output_dir(out_dir)
     present = sorted(p.name for p in out.iterdir())
     if not present:
         return out
