@@ -7,7 +7,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 from ffc_cad.descriptors.analytic import cylinder_shell, plane_grid, sphere
-from ffc_cad.descriptors.keypoints import sample_keypoints
+from ffc_cad.descriptors.keypoints import keypoint_options, sample_keypoints
 from functools import partial
 
 from ffc_cad.descriptors import fpfh as _fpfh
@@ -90,7 +90,7 @@ def test_matches_reference_on_generic_surface() -> None:
 @pytest.mark.parametrize("shape", ["sphere", "cylinder"])
 def test_invariant_to_pose_and_vertex_order(shape: str) -> None:
     v, t, n = sphere(7.0, 0.5) if shape == "sphere" else cylinder_shell(5.0, 12.0, 0.5)
-    kp = sample_keypoints(v, 25, seed=1)
+    kp = sample_keypoints(v, 25, **keypoint_options(Params(seed=1)))
     r = 2.4  # not a multiple of the 0.5 mm grid: no vertex sits exactly on the ball's surface
     h = pfh_descriptors(v, n, t, kp, radius=r)
     assert np.allclose(h.sum(axis=1), 1.0)

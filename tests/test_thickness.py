@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from ffc_cad.descriptors.analytic import cylinder_shell, plane_grid, sphere
-from ffc_cad.descriptors.keypoints import sample_keypoints
+from ffc_cad.descriptors.keypoints import keypoint_options, sample_keypoints
 from functools import partial
 
 from ffc_cad.descriptors import thickness
@@ -23,7 +23,7 @@ def _bin(d: float, bins: int = 50, max_mm: float = 60.0) -> int:
 @pytest.mark.parametrize("radius", [5.0, 8.0])
 def test_closed_cylinder_peaks_at_diameter(radius: float) -> None:
     v, t, n = cylinder_shell(radius, 3 * radius, 0.5)
-    kp = sample_keypoints(v, max(50, len(v) // 100), seed=0)
+    kp = sample_keypoints(v, max(50, len(v) // 100), **keypoint_options(Params(seed=0)))
     h = thickness_histogram(v[kp], n[kp], sign=ThicknessSign.MATERIAL)
     assert h.shape == (50,) and np.isclose(h.sum(), 1.0)
     assert abs(int(np.argmax(h)) - _bin(2 * radius)) <= 1
@@ -61,7 +61,7 @@ def test_plane_has_no_pairs() -> None:
 
 def test_sphere_and_invariance() -> None:
     v, _, n = sphere(10.0, 0.5)
-    kp = sample_keypoints(v, 120, seed=2)
+    kp = sample_keypoints(v, 120, **keypoint_options(Params(seed=2)))
     h = thickness_histogram(v[kp], n[kp])
     assert abs(int(np.argmax(h)) - _bin(20.0)) <= 1
     q, _ = np.linalg.qr(np.random.default_rng(0).normal(size=(3, 3)))
