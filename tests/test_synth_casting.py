@@ -13,6 +13,7 @@ from OCP.BRepCheck import BRepCheck_Analyzer
 
 from ffc_cad.synth import Family, FeatureKind, generate_dataset
 from ffc_cad.synth import dataset as ds
+from ffc_cad.synth.attempt import feature_kinds, write_part
 from ffc_cad.synth.casting import (
     CASTING_BOSS_KINDS,
     CASTING_OTHER_KINDS,
@@ -250,8 +251,8 @@ def test_rib_ending_in_a_boss_touches_it_and_labels_pass(tmp_path: Path) -> None
         rib = next(f for f in built.features if f.spec.params.get("ends_in_boss"))
         assert (boss.solid & rib.solid).volume > 0  # buried in the boss
         assert rib.spec.params["height"] < boss.spec.params["height"]
-        ds._write_part(built, tmp_path, "pair")
-        ids = ds._kinds(built)
+        write_part(built, tmp_path, "pair")
+        ids = feature_kinds(built)
         envs = {fid: Envelope(built.envelope(k), float(built.features[k - 1].spec.params.get("base_fillet", 0.0)))
                 for fid, k in zip(ids, sorted(built.feature_faces()))}
         assert check_labels(tmp_path / "pair.step", tmp_path / "pair.features.json", envs) == []

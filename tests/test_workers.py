@@ -159,10 +159,11 @@ def test_real_gmsh_loop_is_killed_and_brepmesh_takes_over(tmp_path: Path) -> Non
     job = FeatureJob(str(brep), (21,), 534.58, 0.5, Params().to_dict(), "bump")
     seen: set[int] = set()
     stop = threading.Event()
+    before = _worker_children()  # e.g. the shared pool an earlier test of this process left waiting
 
     def watch() -> None:
         while not stop.is_set():
-            seen.update(_worker_children())
+            seen.update(_worker_children() - before)
             time.sleep(0.2)
 
     watcher = threading.Thread(target=watch, daemon=True)
