@@ -35,3 +35,17 @@ def pytest_ignore_collect(collection_path: Path) -> bool | None:
     if collection_path == REPO / "tests" / "cadquery_env" and importlib.util.find_spec("cadquery") is None:
         return True
     return None
+
+
+@pytest.fixture(autouse=True)
+def _sigpipe_ignored():
+    """Keep Python's SIGPIPE disposition (ignored, so a write to a dead worker's pipe is an EPIPE error).
+
+    Native libraries loaded in this process may install a default SIGPIPE handler; then a pipe to a
+    worker that a test kills on purpose (ffc batch's crash and hang stand-ins) would end the whole run
+    silently with exit 141 instead of failing one test.
+    """
+    import signal
+
+    signal.signal(signal.SIGPIPE, signal.SIG_IGN)
+    yield
