@@ -39,7 +39,10 @@ def one_run(name: str, src: Path, work: Path, **kw) -> dict:
     labels = {r.part: r.labels for r in res.rows}
     row = {"run": name, "parts": len(res.rows), "ok": res.count(PartStatus.OK), "failed": res.failed,
            "features": res.n_features, "wall_s": round(wall, 2),
-           "features_per_s": round(res.n_features / wall, 4), "loadavg_before": before, "loadavg_after": load()}
+           "features_per_s": round(res.n_features / wall, 4),
+           # the parts' own time (in their worker): wall - part_s_sum / workers is the batch's overhead
+           "part_s_sum": round(sum(r.seconds for r in res.rows), 2),
+           "loadavg_before": before, "loadavg_after": load()}
     print(f"{name:<16} {row['features']} features in {wall:7.1f} s: {row['features_per_s']:.3f} features/s "
           f"(load {before[0]} -> {row['loadavg_after'][0]})", flush=True)
     return {**row, "_labels": labels}
@@ -86,9 +89,10 @@ def main(argv: list[str] | None = None) -> int:
         "# `ffc batch` throughput", "",
         f"{args.parts} generated parts (`ffc synth --count {args.parts} --seed {args.seed}`), bundled model, "
         f"{os.cpu_count()} CPUs. Written by `make bench` (`benchmarks/batch.py`).", "",
-        "| run | features | wall s | features/s | load avg before -> after (1 min) |", "|---|---|---|---|---|",
+        "| run | features | wall s | sum of part s | features/s | load avg before -> after (1 min) |",
+        "|---|---|---|---|---|---|",
     ]
-    lines += [f"| {r['run']} | {r['features']} | {r['wall_s']} | {r['features_per_s']:.3f} | "
+    lines += [f"| {r['run']} | {r['features']} | {r['wall_s']} | {r['part_s_sum']} | {r['features_per_s']:.3f} | "
               f"{r['loadavg_before'][0]} -> {r['loadavg_after'][0]} |" for r in runs]
     lines += ["", f"- 2 local workers vs 1: **{result['speedup_2_vs_1']:.2f}x**",
               f"- Dask LocalCluster (2 workers) vs 2 local workers: **{result['dask_vs_local_2']:.2f}x** "

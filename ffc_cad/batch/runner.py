@@ -144,6 +144,9 @@ def run_batch(
         else:
             todo.append(i)
 
+    # largest file first (longest-processing-time order): a big part started last would run alone
+    # on one worker while the others idle; rows and summary stay in input order
+    todo.sort(key=lambda i: -_size(inputs[i].path))
     bar = BatchProgress(len(inputs), skipped=len(inputs) - len(todo), enabled=progress)
     journal = Journal(out)
     for i in sorted(rows):
@@ -177,6 +180,13 @@ def run_batch(
     ordered = [rows[i] for i in range(len(inputs))]
     jsonl, csv_path = write_summary(out, ordered)
     return BatchSummary(ordered, jsonl, csv_path, time.monotonic() - t_start, backend.name)
+
+
+def _size(path: Path) -> int:
+    try:
+        return path.stat().st_size
+    except OSError:
+        return 0
 
 
 def _read_error(inp: BatchInput, exc: BaseException) -> str:
