@@ -54,6 +54,7 @@ bench: setup
 	$(BIN)/python benchmarks/pipeline.py
 	$(BIN)/python benchmarks/femesh.py
 	$(BIN)/python benchmarks/size_sweep.py --out docs/benchmarks/size_sweep
+	$(BIN)/python benchmarks/batch.py
 
 # Every number in the README's evaluation, generalisation and benchmark tables: writes docs/evaluation,
 # docs/benchmarks and the tables in README.md (long: see README, "Evaluation"; not part of `make test`).
