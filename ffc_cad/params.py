@@ -87,6 +87,8 @@ class Params:
         shape_weight: factor on the orientation-and-proportion block (0: the paper's [BoF | TH]).
         bof_weight: factor on the BoF block of the combined vector (0: TH only).
         codebook_n_init: k-means restarts of the BoF codebook (the lowest inertia is kept).
+        casting_wall_deg: in the casting-engineer block (:mod:`ffc_cad.descriptors.casting`), a surface
+            whose normal is within this angle of the plane normal to the feature's "up" is a wall.
 
     Raises:
         ParamsError: on construction, a value out of range or of the wrong type (see :meth:`check`).
@@ -126,6 +128,7 @@ class Params:
     abstain_below: float = 0.5
     bof_weight: float = 1.0
     codebook_n_init: int = 2
+    casting_wall_deg: float = 30.0
 
     def __post_init__(self) -> None:
         # enums given by value ("air") become members; anything else is refused with one line
@@ -220,7 +223,7 @@ _INT_MIN: dict[str, int] = {
 #: float fields, their bound and whether the bound itself is excluded
 _FLOAT_MIN: dict[str, tuple[float, bool]] = {
     "target_edge_mm": (0.0, True), "pfh_radius_mm": (0.0, True), "th_max_mm": (0.0, True),
-    "kmeans_tol": (0.0, False), "th_weight": (0.0, False), "shape_weight": (0.0, False), "bof_weight": (0.0, False),
+    "kmeans_tol": (0.0, False), "casting_wall_deg": (0.0, True), "th_weight": (0.0, False), "shape_weight": (0.0, False), "bof_weight": (0.0, False),
     "abstain_below": (0.0, False),
 }
 _SEED_MAX = 2**32 - 1  # numpy / scikit-learn random states
