@@ -11,13 +11,17 @@ from dataclasses import asdict, dataclass, fields
 from enum import Enum
 from typing import Any
 
-__all__ = ["ThicknessSign", "KeypointSampler", "LOCAL_DESCRIPTORS", "CLASSIFIER_FIELDS", "ParamsError", "Params"]
+__all__ = ["ThicknessSign", "KeypointSampler", "LOCAL_DESCRIPTORS", "LEARNERS", "CLASSIFIER_FIELDS", "ParamsError",
+           "Params"]
 
 #: the values of ``Params.local_descriptor``
 LOCAL_DESCRIPTORS: tuple[str, ...] = ("pfh", "fpfh")
+#: the values of ``Params.classifier`` (:mod:`ffc_cad.learning.learners`)
+LEARNERS: tuple[str, ...] = ("knn", "random-forest", "svm", "gradient-boosting")
 #: fields that only the codebook and the classifier read: the per-feature descriptors do not depend on them
 CLASSIFIER_FIELDS: tuple[str, ...] = ("n_words", "codebook_n_init", "k_neighbors", "bof_weight", "th_weight",
-                                      "shape_weight")
+                                      "shape_weight", "casting_weight", "classifier", "n_estimators",
+                                      "max_features", "svm_c", "learning_rate")
 
 
 class ParamsError(ValueError):
@@ -87,6 +91,14 @@ class Params:
         shape_weight: factor on the orientation-and-proportion block (0: the paper's [BoF | TH]).
         bof_weight: factor on the BoF block of the combined vector (0: TH only).
         codebook_n_init: k-means restarts of the BoF codebook (the lowest inertia is kept).
+        casting_weight: factor on the casting-engineer block (:mod:`ffc_cad.descriptors.casting`; 0: left out).
+        classifier: the learner that labels a combined vector, one of :data:`LEARNERS`: ``"knn"`` (the
+            paper's K_N-vote), or a scikit-learn random forest, RBF SVM or histogram gradient boosting
+            (:mod:`ffc_cad.learning.learners`); the k-NN still names the nearest training features.
+        n_estimators: trees of the random forest; boosting iterations of gradient boosting.
+        max_features: random forest: the fraction of the columns tried at each split (0: sqrt(d)).
+        svm_c: C of the SVM (RBF kernel, gamma "scale", on standardised vectors).
+        learning_rate: learning rate of gradient boosting.
         casting_wall_deg: in the casting-engineer block (:mod:`ffc_cad.descriptors.casting`), a surface
             whose normal is within this angle of the plane normal to the feature's "up" is a wall.
 
@@ -129,6 +141,12 @@ class Params:
     bof_weight: float = 1.0
     codebook_n_init: int = 2
     casting_wall_deg: float = 30.0
+    casting_weight: float = 0.0
+    classifier: str = "knn"
+    n_estimators: int = 300
+    max_features: float = 0.0
+    svm_c: float = 10.0
+    learning_rate: float = 0.1
 
     def __post_init__(self) -> None:
         # enums given by value ("air") become members; anything else is refused with one line
@@ -156,6 +174,10 @@ class Params:
             _check_float(name, getattr(self, name), lo, strict)
         if not isinstance(self.pfh_euclidean_fallback, bool):
             raise ParamsError(f"pfh_euclidean_fallback must be true or false, got {self.pfh_euclidean_fallback!r}")
+        if self.classifier not in LEARNERS:
+            raise ParamsError(f"classifier must be one of {', '.join(LEARNERS)}, got {self.classifier!r}")
+        if not self.max_features <= 1.0:
+            raise ParamsError(f"max_features must be at most 1 (a fraction of the columns), got {self.max_features:g}")
         if self.local_descriptor not in LOCAL_DESCRIPTORS:
             raise ParamsError(f"local_descriptor must be one of {', '.join(LOCAL_DESCRIPTORS)}, "
                               f"got {self.local_descriptor!r}")
@@ -178,8 +200,9 @@ class Params:
         if self.max_vertices < self.min_vertices:
             raise ParamsError(f"max_vertices ({self.max_vertices}) must be at least min_vertices "
                               f"({self.min_vertices})")
-        if self.bof_weight == 0 and self.th_weight == 0 and self.shape_weight == 0:
-            raise ParamsError("bof_weight, th_weight and shape_weight are all 0: the combined vector is empty")
+        if self.bof_weight == 0 and self.th_weight == 0 and self.shape_weight == 0 and self.casting_weight == 0:
+            raise ParamsError("bof_weight, th_weight, shape_weight and casting_weight are all 0: "
+                              "the combined vector is empty")
 
     @property
     def pfh_dim(self) -> int:
@@ -219,11 +242,13 @@ _INT_MIN: dict[str, int] = {
     "vertices_per_keypoint": 1, "min_keypoints": 1, "min_vertices": 1, "kmeans_max_iter": 1, "n_words": 1,
     "th_bins": 1, "k_neighbors": 1, "seed": 0, "kmeans_seed_sample": 1, "kmeans_lloyd_sample": 1,
     "kmeans_polish_iter": 0, "orient_bins": 1, "codebook_n_init": 1, "max_vertices": 1, "max_keypoints": 1,
+    "n_estimators": 1,
 }
 #: float fields, their bound and whether the bound itself is excluded
 _FLOAT_MIN: dict[str, tuple[float, bool]] = {
     "target_edge_mm": (0.0, True), "pfh_radius_mm": (0.0, True), "th_max_mm": (0.0, True),
-    "kmeans_tol": (0.0, False), "casting_wall_deg": (0.0, True), "th_weight": (0.0, False), "shape_weight": (0.0, False), "bof_weight": (0.0, False),
+    "kmeans_tol": (0.0, False), "casting_wall_deg": (0.0, True), "casting_weight": (0.0, False),
+    "max_features": (0.0, False), "svm_c": (0.0, True), "learning_rate": (0.0, True), "th_weight": (0.0, False), "shape_weight": (0.0, False), "bof_weight": (0.0, False),
     "abstain_below": (0.0, False),
 }
 _SEED_MAX = 2**32 - 1  # numpy / scikit-learn random states

@@ -65,7 +65,7 @@ def test_round_trip(tmp_path: Path, fitted) -> None:
     assert back.feature_ids_ == clf.feature_ids_ and back.metadata_ == {"note": "toy"}
     assert list(back.classes_) == ["boss", "other", "rib"]
     meta = json.loads(_members(path)["model.json"])
-    assert meta["format"] == "ffc-model" and meta["schema_version"] == 2
+    assert meta["format"] == "ffc-model" and meta["schema_version"] == 3
     assert meta["params"] == clf.params_.to_dict()  # the parameters, stored once
     assert not {"estimator", "n_words", "k_neighbors", "th"} & set(meta)
     assert meta["params"]["pfh_radius_mm"] == 2.5 and "ffc_cad" in meta["created_with"]

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ffc_cad.descriptors.casting import casting_descriptor
 from ffc_cad.descriptors.fpfh import fpfh_descriptors
 from ffc_cad.descriptors.keypoints import keypoint_options, n_keypoints_for, sample_keypoints
 from ffc_cad.descriptors.pfh import pfh_descriptors
@@ -19,7 +20,7 @@ from ffc_cad.mesh.surface import SurfaceMesh
 from ffc_cad.params import Params
 
 __all__ = ["FeatureDescriptor", "describe", "n_keypoints_for", "sample_keypoints", "pfh_descriptors",
-           "fpfh_descriptors", "thickness_histogram", "proportion_descriptor"]
+           "fpfh_descriptors", "thickness_histogram", "proportion_descriptor", "casting_descriptor"]
 
 
 @dataclass
@@ -36,6 +37,8 @@ class FeatureDescriptor:
         keypoint_normals: (k, 3) float64 outward normals at the key points.
         shape: (n_orient + 3,) float64 orientation histogram and proportions
             (:mod:`ffc_cad.descriptors.proportions`); None when not computed.
+        casting: (N_CASTING,) float64 casting-engineer block (:mod:`ffc_cad.descriptors.casting`);
+            None when not computed.
     """
 
     keypoints: np.ndarray
@@ -45,6 +48,7 @@ class FeatureDescriptor:
     timings: dict[str, float] = field(default_factory=dict)
     keypoint_normals: np.ndarray | None = None
     shape: np.ndarray | None = None
+    casting: np.ndarray | None = None
 
 
 def describe(mesh: SurfaceMesh, params: Params) -> FeatureDescriptor:
@@ -86,6 +90,10 @@ def describe(mesh: SurfaceMesh, params: Params) -> FeatureDescriptor:
     kp_n = np.asarray(mesh.normals, np.float64)[kp]
     shape = proportion_descriptor(kp_xyz, kp_n, n_orient=params.orient_bins)
     t4 = time.perf_counter()
+    casting = casting_descriptor(mesh.vertices, mesh.triangles, mesh.normals, kp, max_mm=params.th_max_mm,
+                                 wall_deg=params.casting_wall_deg)
+    t5 = time.perf_counter()
     return FeatureDescriptor(keypoints=kp, keypoint_xyz=kp_xyz, pfh=pfh, th=th,
-                             timings={"keypoints": t1 - t0, "pfh": t2 - t1, "th": t3 - t2, "shape": t4 - t3},
-                             keypoint_normals=kp_n, shape=shape)
+                             timings={"keypoints": t1 - t0, "pfh": t2 - t1, "th": t3 - t2, "shape": t4 - t3,
+                                      "casting": t5 - t4},
+                             keypoint_normals=kp_n, shape=shape, casting=casting)

@@ -24,8 +24,8 @@ __all__ = ["CachedDescriptor", "source_hash", "code_version", "cache_key", "save
 #: Modules (relative to the ffc_cad package) whose code determines the cached meshes and descriptors.
 _CODE = ("pipeline.py", "params.py", "cad/tessellate.py", "cad/reader.py", "mesh/surface.py", "descriptors")
 
-_SCHEMA = "ffc-eval-cache/2"
-_DESCRIPTOR_ARRAYS = ("keypoints", "keypoint_xyz", "pfh", "th", "shape")
+_SCHEMA = "ffc-eval-cache/3"
+_DESCRIPTOR_ARRAYS = ("keypoints", "keypoint_xyz", "pfh", "th", "shape", "casting")
 
 
 @dataclass
@@ -37,6 +37,7 @@ class CachedDescriptor:
     pfh: np.ndarray
     th: np.ndarray
     shape: np.ndarray
+    casting: np.ndarray
     timings: dict[str, float] = field(default_factory=dict)
 
 

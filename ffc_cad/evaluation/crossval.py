@@ -112,7 +112,7 @@ def cross_validate(
     secs = {c.name: {"fit": 0.0, "predict": 0.0} for c in configs}
     vparams = {c.name: c.vector_params(params) for c in configs}
     n_words_needed = sorted({vparams[c.name].n_words for c in configs if vparams[c.name].bof_weight})
-    shape = data.shape
+    shape, casting = data.shape, data.casting
     out = CVOutput({}, list(folds))
     for fold in folds:
         vecs: dict[int, FoldVectors] = {}
@@ -130,8 +130,10 @@ def cross_validate(
         for c in configs:
             th, vp = ths[c.th_variant], vparams[c.name]
             bof_tr, bof_te = (vecs[vp.n_words].train, vecs[vp.n_words].test) if vp.bof_weight else (None, None)
-            x_tr = vectors_of_kind(c.kind, vp, bof_tr, th[fold.train], None if shape is None else shape[fold.train])
-            x_te = vectors_of_kind(c.kind, vp, bof_te, th[fold.test], None if shape is None else shape[fold.test])
+            x_tr = vectors_of_kind(c.kind, vp, bof_tr, th[fold.train], None if shape is None else shape[fold.train],
+                                   None if casting is None else casting[fold.train])
+            x_te = vectors_of_kind(c.kind, vp, bof_te, th[fold.test], None if shape is None else shape[fold.test],
+                                   None if casting is None else casting[fold.test])
             clf = cap_neighbors(make_classifier(c.classifier, vp), len(fold.train))
             t0 = time.perf_counter()
             clf.fit(x_tr, y[fold.train])

@@ -24,6 +24,8 @@ class EvalData:
         timings: per-feature descriptor timings (``keypoints``, ``pfh``, ``th`` seconds ...).
         shape: (n, n_shape) orientation-and-proportion blocks (:mod:`ffc_cad.descriptors.proportions`),
             or None when a descriptor has none.
+        casting: (n, N_CASTING) casting-engineer blocks (:mod:`ffc_cad.descriptors.casting`), or None when
+            a descriptor has none.
         descriptors: the original ``FeatureDescriptor`` objects (None when rebuilt from a cache).
         meshes: the feature meshes, when the pipeline kept them.
         extra: anything else worth reporting (dataset-level timings ...).
@@ -36,6 +38,7 @@ class EvalData:
     keypoint_xyz: list[np.ndarray]
     timings: list[dict[str, float]]
     shape: np.ndarray | None = None
+    casting: np.ndarray | None = None
     descriptors: list[Any] | None = None
     meshes: list[Any] | None = None
     extra: dict[str, Any] = field(default_factory=dict)
@@ -79,14 +82,15 @@ def from_descriptors(descriptors: Sequence[Any], labels: Sequence[str], ids: Seq
         keypoint_xyz=[np.asarray(getattr(d, "keypoint_xyz", np.zeros((0, 3))), dtype=np.float64) for d in descriptors],
         timings=[{k: float(v) for k, v in dict(getattr(d, "timings", {}) or {}).items()} for d in descriptors],
         shape=_stack_shape(descriptors),
+        casting=_stack_shape(descriptors, "casting"),
         descriptors=list(descriptors),
         meshes=None if meshes is None else list(meshes),
         extra=dict(extra or {}),
     )
 
 
-def _stack_shape(descriptors: Sequence[Any]) -> np.ndarray | None:
-    blocks = [getattr(d, "shape", None) for d in descriptors]
+def _stack_shape(descriptors: Sequence[Any], name: str = "shape") -> np.ndarray | None:
+    blocks = [getattr(d, name, None) for d in descriptors]
     if not blocks or any(b is None for b in blocks):
         return None
     return np.vstack([np.asarray(b, dtype=np.float64).ravel() for b in blocks])

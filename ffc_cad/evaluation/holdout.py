@@ -16,7 +16,7 @@ from ffc_cad.errors import OutputError
 from ffc_cad.evaluation.metrics import summarise
 from ffc_cad.evaluation.report_md import fmt
 from ffc_cad.evaluation.runner import json_safe
-from ffc_cad.evaluation.vectors import vector_label
+from ffc_cad.evaluation.vectors import shipped_kind, vector_label
 
 __all__ = ["HOLDOUT_SCHEMA", "score_model", "score_described", "render_holdout_md"]
 
@@ -72,10 +72,10 @@ def score_described(clf: Any, data: Any, *, model_name: str, dataset: str,
     known = [str(c) for c in clf.classes_]
     classes = known + sorted(set(data.labels) - set(known))  # a class the model lacks counts as an error
     pred = [str(p) for p in clf.predict(data.descriptors)] if data.descriptors else []
-    kind = "combined+shape" if params.shape_weight else "combined"
+    kind = shipped_kind(params)
     res = summarise(data.labels, [np.arange(len(pred))], pred, classes, model_name,
                     {"vector": vector_label(kind, params), "classifier": "FeatureClassifier",
-                     "k_neighbors": params.k_neighbors}).to_dict()
+                     "k_neighbors": params.k_neighbors, "learner": params.classifier}).to_dict()
     report = {
         "schema": HOLDOUT_SCHEMA, "dataset": dataset, "model": model_name, "params": params.to_dict(),
         "n_features": len(pred), "classes": classes, "accuracy": res["accuracy"], "recall": res["recall"],

@@ -24,7 +24,7 @@ from ffc_cad.evaluation.progress import ProgressBar
 from ffc_cad.evaluation.report_md import render_report_md
 from ffc_cad.evaluation.sweep import SWEEP_N_WORDS, paper_densities, run_sweep
 from ffc_cad.evaluation.timing import timing_table
-from ffc_cad.evaluation.vectors import BoFFactory, single_init_bof_factory, vector_label
+from ffc_cad.evaluation.vectors import BoFFactory, shipped_kind, single_init_bof_factory, vector_label
 from ffc_cad.params import Params
 
 __all__ = ["SCHEMA", "N_WORDS_GRID", "TH_WEIGHTS", "th_variant_key", "th_variant_params", "sweep_params", "build_configs",
@@ -57,12 +57,13 @@ def _shipped(data: EvalData, folds: Sequence[Fold], params: Params) -> dict[str,
         pred_s += time.perf_counter() - t1
         conf[f.test] = clf.votes(test_desc).max(axis=1)  # the vote fraction the report calls confidence
         fit_s += t1 - t0
-    kind = "combined+shape" if params.shape_weight else "combined"
+    kind = shipped_kind(params)
     r = summarise(data.labels, [f.test for f in folds], pred, class_order(data.labels), "shipped",
                   {"kind": kind, "vector": vector_label(kind, params), "classifier": "FeatureClassifier",
                    "k_neighbors": params.k_neighbors, "n_words": params.n_words, "th_variant": "default",
                    "group": "shipped", "bof_weight": params.bof_weight, "th_weight": params.th_weight,
-                   "shape_weight": params.shape_weight})
+                   "shape_weight": params.shape_weight, "casting_weight": params.casting_weight,
+                   "learner": params.classifier})
     r.seconds = {"fit_per_fold": fit_s / len(folds), "predict_per_feature": pred_s / max(len(y), 1)}
     out = r.to_dict()
     out["calibration"] = calibration_block(conf, pred == y, params.abstain_below)

@@ -3,8 +3,9 @@
 Vector kinds (paper section 3.3-3.4) are weightings of the shipped combined vector
 (:func:`ffc_cad.learning.vectors.combined_vectors`): ``bof`` (word histogram only), ``th`` (thickness
 histogram only), ``combined`` = ``[BoF | w_th·TH]`` (the paper's), ``combined+shape`` =
-``[BoF | w_th·TH | w_sh·shape]`` (the shipped vector: the shape block is
-:mod:`ffc_cad.descriptors.proportions`), ``shape`` alone; and a transform beyond the paper,
+``[BoF | w_th·TH | w_sh·shape]`` (the shape block is :mod:`ffc_cad.descriptors.proportions`),
+``combined+shape+casting`` = ``[BoF | w_th·TH | w_sh·shape | w_c·casting]`` (the casting-engineer block
+is :mod:`ffc_cad.descriptors.casting`), ``shape`` alone; and a transform beyond the paper,
 ``combined-sqrt`` = ``[sqrt BoF | sqrt(w_th)·sqrt TH]`` (Euclidean distance of square-rooted histograms =
 Hellinger distance).
 """
@@ -31,11 +32,13 @@ __all__ = [
     "FoldVectors",
     "fold_bof_vectors",
     "kind_params",
+    "shipped_kind",
     "vector_label",
     "vectors_of_kind",
 ]
 
-VECTOR_KINDS: tuple[str, ...] = ("bof", "th", "combined", "combined-sqrt", "shape", "combined+shape")
+VECTOR_KINDS: tuple[str, ...] = ("bof", "th", "combined", "combined-sqrt", "shape", "combined+shape",
+                                 "combined+shape+casting")
 
 
 class BoFLike(Protocol):
@@ -118,7 +121,8 @@ def fold_bof_vectors(pfhs: Sequence[np.ndarray], ids: Sequence[str], train: np.n
 
 #: kind -> which blocks it keeps (BoF, TH, shape)
 _BLOCKS = {"bof": (True, False, False), "th": (False, True, False), "combined": (True, True, False),
-           "combined-sqrt": (True, True, False), "shape": (False, False, True), "combined+shape": (True, True, True)}
+           "combined-sqrt": (True, True, False), "shape": (False, False, True), "combined+shape": (True, True, True),
+           "combined+shape+casting": (True, True, True)}
 
 
 def kind_params(kind: str, params: Params, n_words: int, th_weight: float, shape_weight: float) -> Params:
@@ -132,7 +136,8 @@ def kind_params(kind: str, params: Params, n_words: int, th_weight: float, shape
         shape_weight: weight of the shape block (in the kinds that have one).
 
     Returns:
-        ``params`` with N_w and the block weights of ``kind`` (weight 0: the block is left out).
+        ``params`` with N_w and the block weights of ``kind`` (weight 0: the block is left out); the
+        casting block keeps ``params.casting_weight`` in ``combined+shape+casting`` only.
 
     Raises:
         ValueError: unknown kind.
@@ -143,19 +148,27 @@ def kind_params(kind: str, params: Params, n_words: int, th_weight: float, shape
     if kind == "combined-sqrt":
         th_weight = math.sqrt(th_weight)
     return replace(params, n_words=int(n_words), bof_weight=1.0 if b else 0.0, th_weight=th_weight if t else 0.0,
-                   shape_weight=shape_weight if s else 0.0)
+                   shape_weight=shape_weight if s else 0.0,
+                   casting_weight=params.casting_weight if kind == "combined+shape+casting" else 0.0)
+
+
+def shipped_kind(params: Params) -> str:
+    """The vector kind whose blocks ``params`` (a model's recipe) uses."""
+    if params.casting_weight:
+        return "combined+shape+casting"
+    return "combined+shape" if params.shape_weight else "combined"
 
 
 def vector_label(kind: str, vparams: Params) -> str:
     """``"[BoF | 1·TH | 2·shape]"`` style name of the vector that :func:`vectors_of_kind` builds."""
     sqrt = kind == "combined-sqrt"
     parts = [(vparams.bof_weight, "√BoF" if sqrt else "BoF"), (vparams.th_weight, "√TH" if sqrt else "TH"),
-             (vparams.shape_weight, "shape")]
+             (vparams.shape_weight, "shape"), (vparams.casting_weight, "casting")]
     return "[" + " | ".join(name if w == 1 else f"{w:g}·{name}" for w, name in parts if w) + "]"
 
 
 def vectors_of_kind(kind: str, vparams: Params, bof: np.ndarray, th: np.ndarray,
-                    shape: np.ndarray | None) -> np.ndarray:
+                    shape: np.ndarray | None, casting: np.ndarray | None = None) -> np.ndarray:
     """The vectors of ``kind``: the shipped combined vector under ``vparams`` (see :func:`kind_params`).
 
     Args:
@@ -164,10 +177,11 @@ def vectors_of_kind(kind: str, vparams: Params, bof: np.ndarray, th: np.ndarray,
         bof: (n, N_w) BoF vectors.
         th: (n, N_th) TH vectors, same rows.
         shape: (n, n_shape) orientation-and-proportion blocks (needed when ``vparams.shape_weight`` > 0).
+        casting: (n, N_CASTING) casting-engineer blocks (needed when ``vparams.casting_weight`` > 0).
 
     Returns:
         (n, d) vectors.
     """
     if kind == "combined-sqrt":  # Hellinger embedding: Euclidean distance of sqrt-histograms
         bof, th = np.sqrt(np.clip(bof, 0.0, None)), np.sqrt(np.clip(th, 0.0, None))
-    return combined_vectors(vparams, bof, th, shape)
+    return combined_vectors(vparams, bof, th, shape, casting)

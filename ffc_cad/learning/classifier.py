@@ -1,4 +1,4 @@
-"""Feature classifier (paper 3.5): combined vectors [BoF | TH] and a k-NN majority vote."""
+"""Feature classifier (paper 3.5): combined vectors [BoF | TH] and a k-NN majority vote (or another learner)."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from sklearn.neighbors import NearestNeighbors
 from sklearn.utils.validation import check_is_fitted
 
 from ffc_cad.learning.bof import BagOfFeatures
+from ffc_cad.learning.learners import make_learner
 from ffc_cad.learning.vectors import combined_vectors, vector_width
 from ffc_cad.params import Params
 
@@ -24,6 +25,10 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
 
     Classes are whatever label strings training brings (sorted in ``classes_``); a new class needs
     only labelled examples, no code change.
+
+    With ``params.classifier`` other than ``"knn"`` (:mod:`ffc_cad.learning.learners`), that
+    scikit-learn estimator, fitted on the training vectors with a fixed random state, gives the label
+    and the votes (its class probabilities); the k-NN below still names the nearest training features.
 
     Vote: the ``k_neighbors`` nearest training vectors (Euclidean; distance ties in training order)
     each give one vote; the majority wins. A tie between classes goes to the tied class whose
@@ -41,6 +46,7 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
         vectors_: (n, d) float64 training vectors.
         labels_: (n,) int64 class index of each training vector.
         classes_: (n_classes,) str, sorted unique labels.
+        learner_: the fitted estimator of ``params.classifier``, or None for the k-NN vote.
         feature_ids_: list[str], one id per training feature.
         metadata_: dict, free training metadata saved with the model.
     """
@@ -147,12 +153,13 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
         check_is_fitted(self, "bof_")
         bof = self.bof_.transform([d.pfh for d in descriptors])
         th = np.vstack([np.asarray(d.th, dtype=np.float64) for d in descriptors])
-        shape = None
-        if self.params_.shape_weight:
-            if any(getattr(d, "shape", None) is None for d in descriptors):
-                raise ValueError("shape_weight is set but a descriptor has no shape block")
-            shape = np.vstack([np.asarray(d.shape, dtype=np.float64) for d in descriptors])
-        return combined_vectors(self.params_, bof, th, shape)
+        blocks: dict[str, np.ndarray | None] = {"shape": None, "casting": None}
+        for name in blocks:
+            if getattr(self.params_, f"{name}_weight"):
+                if any(getattr(d, name, None) is None for d in descriptors):
+                    raise ValueError(f"{name}_weight is set but a descriptor has no {name} block")
+                blocks[name] = np.vstack([np.asarray(getattr(d, name), dtype=np.float64) for d in descriptors])
+        return combined_vectors(self.params_, bof, th, blocks["shape"], blocks["casting"])
 
     def predict(self, descriptors: Sequence["FeatureDescriptor"]) -> np.ndarray:
         """Class label of each feature: (n,) str array."""
@@ -186,6 +193,10 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
         self.n_features_in_ = vectors.shape[1]
         k = min(self.params_.k_neighbors, len(vectors))
         self.nn_ = NearestNeighbors(n_neighbors=k, algorithm="brute").fit(vectors)
+        learner = make_learner(self.params_)
+        if learner is not None and len(self.classes_) > 1:
+            learner.fit(vectors, label_idx)
+        self.learner_ = learner if learner is not None and len(self.classes_) > 1 else None
 
     @staticmethod
     def _check_label(label: object) -> str:
@@ -221,13 +232,35 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
         rank = np.where(onehot.any(axis=1), onehot.argmax(axis=1), k)  # first neighbour of each class
         return counts, rank
 
+    def _learner_votes(self, vectors: np.ndarray) -> np.ndarray:
+        vectors = np.asarray(vectors, dtype=np.float64)
+        if vectors.ndim != 2 or vectors.shape[1] != self.vectors_.shape[1]:
+            raise ValueError(f"vectors must be (n, {self.vectors_.shape[1]})")
+        proba = self.learner_.predict_proba(vectors)
+        out = np.zeros((len(vectors), len(self.classes_)))
+        out[:, np.asarray(self.learner_.classes_, dtype=np.int64)] = proba
+        return out
+
     def votes_vectors(self, vectors: np.ndarray) -> np.ndarray:
-        """Vote fractions of precomputed (n, d) vectors: (n, n_classes) float64."""
+        """Vote fractions of precomputed (n, d) vectors: (n, n_classes) float64.
+
+        The k-NN's neighbour counts over K_N, or the class probabilities of ``learner_``.
+        """
+        check_is_fitted(self, "nn_")
+        if getattr(self, "learner_", None) is not None:
+            return self._learner_votes(vectors)
         counts, _ = self._counts_and_rank(vectors)
         return counts / counts.sum(axis=1, keepdims=True)
 
     def predict_vectors(self, vectors: np.ndarray) -> np.ndarray:
-        """Majority vote (ties: the class met first among the neighbours) of (n, d) vectors: (n,) str."""
+        """Labels of (n, d) vectors: (n,) str.
+
+        k-NN: the majority vote (ties: the class met first among the neighbours); another learner:
+        its most probable class (ties: the first in ``classes_``).
+        """
+        check_is_fitted(self, "nn_")
+        if getattr(self, "learner_", None) is not None:
+            return self.classes_[np.argmax(self._learner_votes(vectors), axis=1)]
         counts, rank = self._counts_and_rank(vectors)
         k = self.nn_.n_neighbors
         return self.classes_[np.argmax(counts * (k + 1) + (k - rank), axis=1)]

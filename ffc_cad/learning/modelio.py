@@ -1,11 +1,17 @@
 """Model files: a ZIP (``.npz``-compatible) of ``model.json`` and ``.npy`` arrays. Never pickle.
 
 Members:
-    ``model.json``: ``{"format": "ffc-model", "schema_version": 2, "created_with": {...},
+    ``model.json``: ``{"format": "ffc-model", "schema_version": 3, "created_with": {...},
     "params": {every field of Params, once}, "classes": [...], "n_train": n,
     "training": {"feature_ids": [...], "metadata": {...}}}``
     ``codebook.npy``: (n_words, d_pfh) float64; ``vectors.npy``: (n, d) float64 combined vectors;
     ``labels.npy``: (n,) int64 indices into ``classes``.
+
+Schema 3 added the casting-engineer block and the learner (``casting_weight``, ``classifier`` and
+its hyper-parameters in ``params``); a schema-2 file is read with ``casting_weight`` 0 and the k-NN
+vote, which is what it meant. A learner other than the k-NN is not stored: it is fitted again on
+the stored vectors with the stored parameters and fixed random state
+(:mod:`ffc_cad.learning.learners`).
 
 The parameters are validated on reading (:class:`ffc_cad.params.Params`), and the arrays must fit
 them: a model file with ``th_sign: "bogus"`` or a codebook of the wrong size is refused.
@@ -31,10 +37,14 @@ from ffc_cad.learning.bof import BagOfFeatures
 from ffc_cad.learning.classifier import FeatureClassifier
 from ffc_cad.params import Params
 
-__all__ = ["FORMAT", "SCHEMA_VERSION", "save_model", "load_model"]
+__all__ = ["FORMAT", "SCHEMA_VERSION", "READABLE_SCHEMAS", "save_model", "load_model"]
 
 FORMAT = "ffc-model"
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
+#: schema versions this code reads
+READABLE_SCHEMAS = (2, 3)
+#: what a schema-2 file meant by the fields schema 3 added
+_SCHEMA2_MEANT = {"casting_weight": 0.0, "classifier": "knn"}
 _ARRAYS = ("codebook", "vectors", "labels")
 _NPY_MAGIC = b"\x93NUMPY"
 
@@ -147,9 +157,9 @@ def load_model(path: str | Path) -> FeatureClassifier:
             if not isinstance(meta, dict) or meta.get("format") != FORMAT:
                 fmt = meta.get("format") if isinstance(meta, dict) else None
                 raise ModelError(f"foreign model format {fmt!r} (expected {FORMAT!r})", path)
-            if meta.get("schema_version") != SCHEMA_VERSION:
+            if meta.get("schema_version") not in READABLE_SCHEMAS:
                 raise ModelError(f"model schema version {meta.get('schema_version')!r} is not supported "
-                                 f"(this ffc-cad reads {SCHEMA_VERSION})", path)
+                                 f"(this ffc-cad reads {', '.join(map(str, READABLE_SCHEMAS))})", path)
             arrays = {name: _read_array(zf, name, path) for name in _ARRAYS}
     except zipfile.BadZipFile as err:
         raise ModelError(f"damaged model file ({err})", path) from None
@@ -164,6 +174,8 @@ def _build(meta: dict[str, Any], arrays: dict[str, np.ndarray], path: Path) -> F
         raise ModelError("malformed model.json: classes must be a non-empty list of names", path)
     if not isinstance(training, dict):
         raise ModelError("malformed model.json: training must be an object", path)
+    if meta.get("schema_version") == 2:
+        raw = {**_SCHEMA2_MEANT, **raw}
     try:
         params = Params.from_dict(raw)
     except (ValueError, TypeError) as err:

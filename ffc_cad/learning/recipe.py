@@ -1,8 +1,9 @@
-"""Apply another classifier recipe (K_N, block weights) to a trained model without retraining.
+"""Apply another classifier recipe (K_N, block weights, learner) to a trained model without retraining.
 
-A model stores its codebook and its training vectors ``[w_b·BoF | w_t·TH | w_s·shape]``. K_N and the
-block weights do not change the codebook or the descriptors, so a model with other values of them is
-the same codebook with the stored blocks re-scaled (a block can be dropped, not added). Anything that
+A model stores its codebook and its training vectors ``[w_b·BoF | w_t·TH | w_s·shape | w_c·casting]``.
+K_N, the block weights and the learner do not change the codebook or the descriptors, so a model with
+other values of them is the same codebook with the stored blocks re-scaled (a block can be dropped,
+not added) and the learner fitted again on them. Anything that
 changes the descriptors or the codebook (N_w, seeds, TH range or sign, mesh, key points) needs
 ``ffc train``.
 """
@@ -13,6 +14,7 @@ from dataclasses import fields
 
 import numpy as np
 
+from ffc_cad.descriptors.casting import N_CASTING
 from ffc_cad.descriptors.proportions import N_PROPORTIONS
 from ffc_cad.learning.classifier import FeatureClassifier
 from ffc_cad.params import Params
@@ -20,7 +22,8 @@ from ffc_cad.params import Params
 __all__ = ["RECIPE_FIELDS", "with_recipe"]
 
 #: the fields that :func:`with_recipe` may change
-RECIPE_FIELDS: tuple[str, ...] = ("k_neighbors", "bof_weight", "th_weight", "shape_weight")
+RECIPE_FIELDS: tuple[str, ...] = ("k_neighbors", "bof_weight", "th_weight", "shape_weight", "casting_weight",
+                                  "classifier", "n_estimators", "max_features", "svm_c", "learning_rate")
 
 
 def with_recipe(clf: FeatureClassifier, params: Params) -> FeatureClassifier:
@@ -41,11 +44,11 @@ def with_recipe(clf: FeatureClassifier, params: Params) -> FeatureClassifier:
                and getattr(old, f.name) != getattr(params, f.name)]
     if changed:
         raise ValueError(f"{', '.join(changed)} change the descriptors or the codebook: retrain with ffc train")
-    widths = (old.n_words, old.th_bins, old.orient_bins + N_PROPORTIONS)
+    widths = (old.n_words, old.th_bins, old.orient_bins + N_PROPORTIONS, N_CASTING)
     blocks, start = [], 0
-    for w_old, w_new, n, name in zip((old.bof_weight, old.th_weight, old.shape_weight),
-                                     (params.bof_weight, params.th_weight, params.shape_weight), widths,
-                                     ("BoF", "TH", "shape")):
+    for w_old, w_new, n, name in zip((old.bof_weight, old.th_weight, old.shape_weight, old.casting_weight),
+                                     (params.bof_weight, params.th_weight, params.shape_weight, params.casting_weight),
+                                     widths, ("BoF", "TH", "shape", "casting")):
         if not w_old:
             if w_new:
                 raise ValueError(f"the model has no {name} block: retrain with ffc train")

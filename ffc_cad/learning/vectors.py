@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from ffc_cad.descriptors.casting import N_CASTING
 from ffc_cad.descriptors.proportions import N_PROPORTIONS
 from ffc_cad.params import Params
 
 __all__ = ["combined_vectors", "vector_width"]
 
 
-def combined_vectors(params: Params, bof: np.ndarray, th: np.ndarray, shape: np.ndarray | None = None) -> np.ndarray:
-    """``[bof_weight * BoF | th_weight * TH | shape_weight * SH]``, the vector the k-NN votes on.
+def combined_vectors(params: Params, bof: np.ndarray, th: np.ndarray, shape: np.ndarray | None = None,
+                     casting: np.ndarray | None = None) -> np.ndarray:
+    """``[bof_weight * BoF | th_weight * TH | shape_weight * SH | casting_weight * CE]``, the vector classified.
 
     A block whose weight is 0 is left out (so ``bof_weight`` 0 gives the TH-only vector and
     ``shape_weight`` 0 the paper's ``[BoF | TH]``).
@@ -21,18 +23,23 @@ def combined_vectors(params: Params, bof: np.ndarray, th: np.ndarray, shape: np.
         bof: (n, n_words) word histograms.
         th: (n, th_bins) thickness histograms.
         shape: (n, orient_bins + 3) orientation-and-proportion blocks; needed when ``shape_weight`` > 0.
+        casting: (n, N_CASTING) casting-engineer blocks; needed when ``casting_weight`` > 0.
 
     Returns:
         (n, d) float64 combined vectors.
 
     Raises:
-        ValueError: ``shape_weight`` > 0 and no shape block given, or the blocks differ in rows.
+        ValueError: a block of weight > 0 is not given, or the blocks differ in rows.
     """
     parts = [(params.bof_weight, bof), (params.th_weight, th)]
     if params.shape_weight:
         if shape is None:
             raise ValueError("shape_weight is set: the shape block is needed")
         parts.append((params.shape_weight, shape))
+    if params.casting_weight:
+        if casting is None:
+            raise ValueError("casting_weight is set: the casting-engineer block is needed")
+        parts.append((params.casting_weight, casting))
     blocks = [w * np.asarray(b, np.float64) for w, b in parts if w]
     if len({len(b) for b in blocks}) != 1:
         raise ValueError("the vector blocks differ in their number of rows")
@@ -42,5 +49,5 @@ def combined_vectors(params: Params, bof: np.ndarray, th: np.ndarray, shape: np.
 def vector_width(params: Params) -> int:
     """Columns of :func:`combined_vectors` under ``params`` (blocks of weight 0 are left out)."""
     widths = ((params.bof_weight, params.n_words), (params.th_weight, params.th_bins),
-              (params.shape_weight, params.orient_bins + N_PROPORTIONS))
+              (params.shape_weight, params.orient_bins + N_PROPORTIONS), (params.casting_weight, N_CASTING))
     return sum(n for w, n in widths if w)

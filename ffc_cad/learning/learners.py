@@ -1,0 +1,53 @@
+"""The learners that can label a combined vector besides the paper's k-NN vote, built from Params alone.
+
+A model file stores the training vectors, labels and :class:`~ffc_cad.params.Params` (JSON + NumPy,
+never a pickled estimator); :func:`make_learner` rebuilds the same unfitted estimator from the
+parameters, and fitting it on the stored vectors with the fixed ``random_state`` (``Params.seed``,
+one job) gives the same fitted estimator on every load.
+"""
+
+from __future__ import annotations
+
+from sklearn.base import ClassifierMixin
+from sklearn.calibration import CalibratedClassifierCV
+from sklearn.ensemble import HistGradientBoostingClassifier, RandomForestClassifier
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import StandardScaler
+from sklearn.svm import SVC
+
+from ffc_cad.params import LEARNERS, Params
+
+__all__ = ["KNN", "make_learner"]
+
+#: the paper's learner: :class:`ffc_cad.learning.classifier.FeatureClassifier`'s own K_N vote
+KNN = LEARNERS[0]
+
+
+def make_learner(params: Params) -> ClassifierMixin | None:
+    """The unfitted scikit-learn estimator of ``params.classifier`` (None for the k-NN vote).
+
+    Args:
+        params: ``classifier`` and its hyper-parameters (``n_estimators``, ``max_features``, ``svm_c``,
+            ``learning_rate``), ``seed`` as the random state.
+
+    Returns:
+        A fresh estimator with ``predict_proba`` (its class probabilities are the votes), or None.
+
+    Raises:
+        ValueError: an unknown ``params.classifier``.
+    """
+    name = params.classifier
+    if name == KNN:
+        return None
+    if name == "random-forest":
+        return RandomForestClassifier(n_estimators=params.n_estimators,
+                                      max_features=params.max_features or "sqrt",
+                                      random_state=params.seed, n_jobs=1)
+    if name == "svm":
+        # Platt scaling on an internal (unshuffled, so deterministic) 5-fold CV gives the probabilities
+        return make_pipeline(StandardScaler(), CalibratedClassifierCV(SVC(C=params.svm_c, gamma="scale"),
+                                                                      method="sigmoid", ensemble=False))
+    if name == "gradient-boosting":
+        return HistGradientBoostingClassifier(max_iter=params.n_estimators, learning_rate=params.learning_rate,
+                                              early_stopping=False, random_state=params.seed)
+    raise ValueError(f"unknown classifier {name!r} (expected one of {', '.join(LEARNERS)})")
