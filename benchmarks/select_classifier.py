@@ -76,6 +76,12 @@ def write(res: dict[str, Any], out: Path, data_name: str) -> None:
     atomic_write_text(out / "selection.md", render_md(res, data_name))
 
 
+def _rel(p: Path) -> str:
+    """``p`` relative to the repository when it is inside it (a symlinked build/model-data included)."""
+    p = Path(os.path.abspath(p))
+    return str(p.relative_to(ROOT)) if p.is_relative_to(ROOT) else str(p)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", type=Path, default=ROOT / "build" / "model-data",
@@ -99,8 +105,7 @@ def main() -> int:
     with threadpool_limits(1):  # the machine is shared: one thread for boosting and BLAS
         res = nested_selection(data, base, outer=args.outer, inner=args.inner, seed=args.seed,
                                reference=previous_recipe(base), tick=lambda m: print(m, flush=True))
-    name = args.data.name if args.data.resolve().is_relative_to(ROOT) else str(args.data)
-    write(res, args.out, f"build/{name}" if args.data.resolve().parent == ROOT / "build" else name)
+    write(res, args.out, _rel(args.data))
     print(f"winner {res['winner']}: {res['chosen']['candidate']}; wrote {args.out}", flush=True)
     return 0
 

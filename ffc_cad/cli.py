@@ -20,7 +20,7 @@ from typing import Callable, Sequence
 from ffc_cad import __version__
 from ffc_cad.errors import ExitCode, FFCError, InputError
 from ffc_cad.fileio import check_writable
-from ffc_cad.params import Params, ParamsError, ThicknessSign
+from ffc_cad.params import LEARNERS, Params, ParamsError, ThicknessSign
 
 __all__ = ["main", "build_parser"]
 
@@ -60,7 +60,7 @@ def _file_path(value: str | None, option: str) -> Path | None:
 #: ``ffc train`` / ``ffc evaluate`` options -> Params fields
 _PARAM_OPTIONS = {"seed": "seed", "n_words": "n_words", "k": "k_neighbors", "th_sign": "th_sign",
                   "th_max_mm": "th_max_mm", "th_weight": "th_weight", "shape_weight": "shape_weight",
-                  "edge_mm": "target_edge_mm"}
+                  "edge_mm": "target_edge_mm", "casting_weight": "casting_weight", "classifier": "classifier"}
 
 
 def _params_from_args(base: Params, args: argparse.Namespace) -> Params:
@@ -206,7 +206,8 @@ def _evaluate_model(model, params: Params, args: argparse.Namespace, report_dir:
     rep = score_model(clf, Path(args.dataset), model_name=name, report_dir=report_dir, workers=workers,
                       progress=_progress_printer("describing"))
     rec = ", ".join(f"{c} {v:.3f}" for c, v in rep["recall"].items() if v is not None)
-    print(f"{rep['n_features']} features, {name} model ({rep['config']['vector']}, K_N {rep['config']['k_neighbors']}): "
+    print(f"{rep['n_features']} features, {name} model ({rep['config']['vector']}, {rep['config'].get('learner', 'knn')}, "
+          f"K_N {rep['config']['k_neighbors']}): "
           f"accuracy {rep['accuracy']:.3f} (recall {rec})")
     print(f"report: {report_dir / 'holdout.md'}")
     return ExitCode.OK
@@ -308,6 +309,9 @@ def _add_param_options(p: argparse.ArgumentParser, base: str) -> None:
     p.add_argument("--shape-weight", type=float,
                    help=f"weight of the orientation-and-proportion block; 0 = the paper's vector ({base}: {d.shape_weight:g})")
     p.add_argument("--edge-mm", type=float, help=f"mesh edge length in mm ({base}: {d.target_edge_mm:g})")
+    p.add_argument("--casting-weight", type=float,
+                   help=f"weight of the casting-engineer block; 0 = left out ({base}: {d.casting_weight:g})")
+    p.add_argument("--classifier", choices=LEARNERS, help=f"the learner ({base}: {d.classifier})")
 
 
 def build_parser() -> argparse.ArgumentParser:

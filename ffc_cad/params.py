@@ -141,12 +141,15 @@ class Params:
     bof_weight: float = 1.0
     codebook_n_init: int = 2
     casting_wall_deg: float = 30.0
-    casting_weight: float = 0.0
-    classifier: str = "knn"
-    n_estimators: int = 300
+    # chosen by nested cross-validation on the training data only (benchmarks/select_classifier.py,
+    # docs/evaluation/classifier-selection): gradient boosting on the vector with the casting block
+    # scored 0.951 on the outer folds, the k-NN 0.900, the previous [BoF | TH | 2 shape] k-NN 0.865
+    casting_weight: float = 1.0
+    classifier: str = "gradient-boosting"
+    n_estimators: int = 200
     max_features: float = 0.0
     svm_c: float = 10.0
-    learning_rate: float = 0.1
+    learning_rate: float = 0.05
 
     def __post_init__(self) -> None:
         # enums given by value ("air") become members; anything else is refused with one line

@@ -11,8 +11,8 @@ from ffc_cad.params import Params
 
 
 def _clf(**changes) -> FeatureClassifier:
-    """A classifier from Params (toy descriptors carry no shape block: shape_weight 0)."""
-    return FeatureClassifier(Params(**{"shape_weight": 0.0, **changes}))
+    """The k-NN vote from Params (toy descriptors carry no shape or casting block: their weights 0)."""
+    return FeatureClassifier(Params(**{"shape_weight": 0.0, "casting_weight": 0.0, "classifier": "knn", **changes}))
 
 
 def _descriptor(rng: np.random.Generator, kind: int, n_th: int = 50) -> FeatureDescriptor:
@@ -111,14 +111,14 @@ def test_settings_come_from_params_and_clone() -> None:
     from sklearn.base import clone
 
     assert FeatureClassifier().params_ == Params()  # the same defaults, from one place
-    p = Params(n_words=4, k_neighbors=1, shape_weight=0.0)
+    p = Params(n_words=4, k_neighbors=1, shape_weight=0.0, casting_weight=0.0, classifier="knn")
     clf = FeatureClassifier(p)
     assert clf.get_params() == {"params": p}
     twin = clone(clf)
     assert twin.params == p and twin is not clf
     train, y = _dataset(["boss", "rib"], per=3)
     assert np.array_equal(twin.fit(train, y).vectors_, clf.fit(train, y).vectors_)
-    clf.set_params(params=Params(n_words=3, shape_weight=0.0))
+    clf.set_params(params=Params(n_words=3, shape_weight=0.0, casting_weight=0.0, classifier="knn"))
     assert clf.fit(train, y).bof_.codebook_.shape == (3, 375)
 
 

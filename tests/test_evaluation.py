@@ -36,6 +36,7 @@ class FakeDescriptor:
     keypoints: np.ndarray
     timings: dict = field(default_factory=dict)
     shape: np.ndarray | None = None
+    casting: np.ndarray | None = None
 
 
 COUNTS = {"boss": 14, "rib": 12, "other": 10}
@@ -44,6 +45,7 @@ COUNTS = {"boss": 14, "rib": 12, "other": 10}
 def synth(counts=COUNTS, k=25, d=12, n_th=8, seed=0, scale=1.0):
     """Separable synthetic features: class-specific PFH word mixtures and TH shapes."""
     rng = np.random.default_rng(seed)
+    crng = np.random.default_rng(seed + 1000)  # the casting blocks: a stream of their own
     centres = rng.random((6, d)) * 4
     descs, labels, ids = [], [], []
     for ci, (c, n) in enumerate(counts.items()):
@@ -54,8 +56,9 @@ def synth(counts=COUNTS, k=25, d=12, n_th=8, seed=0, scale=1.0):
             th = rng.dirichlet(np.roll(np.linspace(8, 1, n_th), 2 * ci))
             xyz = rng.normal(0, 10, (kk, 3))
             shape = np.concatenate([rng.dirichlet(np.roll(np.linspace(6, 1, 9), 3 * ci)), rng.random(3) * 0.2 + 0.2 * ci])
+            casting = crng.random(10) * 0.2 + 0.2 * ci
             descs.append(FakeDescriptor(pfh, th, xyz, np.arange(kk), {"keypoints": 0.01, "pfh": 0.02, "th": 0.001},
-                                        shape))
+                                        shape, casting))
             labels.append(c)
             ids.append(f"part_{len(ids):04d}.step#{c}-{j}")
     return from_descriptors(descs, labels, ids)
@@ -323,6 +326,7 @@ def test_run_evaluation_skips_unusable_features(tmp_path, monkeypatch):
                                     np.ones(k, np.int64))
             descriptor.keypoints = np.arange(k)
             descriptor.shape = np.full(12, 0.5)  # the shipped model reads this block; equal for all: neutral
+            descriptor.casting = np.full(10, 0.5)  # likewise
 
     # the CAD stage is faked at the worker boundary: the real training loader (checks, skip reporting)
     # runs, but each feature job returns its synthetic descriptor instead of meshing in a worker
@@ -387,7 +391,7 @@ def test_small_class_fails_before_any_description(tmp_path, monkeypatch):
 
 
 def test_rows_name_their_vector_and_the_shipped_row_is_the_bundled_recipe(tmp_path):
-    """combined+shape/knn (vectors built fold by fold) == the bundled model's recipe fitted per fold."""
+    """The shipped vector and learner's row (vectors built fold by fold) == the bundled model's recipe fitted per fold."""
     from ffc_cad.api import load_model, model_params
     from ffc_cad.learning.classifier import FeatureClassifier
 
@@ -396,10 +400,15 @@ def test_rows_name_their_vector_and_the_shipped_row_is_the_bundled_recipe(tmp_pa
     rep = evaluate_data(data, folds=3, seed=2, report_dir=tmp_path, params=bundled, n_words_grid=(),
                         classifiers=("knn",), progress=False)
     rows = {r["name"]: r for r in rep["comparison"]}
-    row = rows["combined+shape/knn"]
     th = "TH" if bundled.th_weight == 1 else f"{bundled.th_weight:g}·TH"
-    assert row["config"]["vector"] == f"[BoF | {th} | {bundled.shape_weight:g}·shape]"
-    assert row["config"]["k_neighbors"] == bundled.k_neighbors
+    assert rows["combined+shape/knn"]["config"]["vector"] == f"[BoF | {th} | {bundled.shape_weight:g}·shape]"
+    assert rows["combined+shape/knn"]["config"]["k_neighbors"] == bundled.k_neighbors
+    if bundled.casting_weight or bundled.classifier != "knn":
+        row = rows[f"combined+shape+casting/{bundled.classifier}"]
+        cw = "casting" if bundled.casting_weight == 1 else f"{bundled.casting_weight:g}·casting"
+        assert row["config"]["vector"] == f"[BoF | {th} | {bundled.shape_weight:g}·shape | {cw}]"
+    else:
+        row = rows["combined+shape/knn"]
     assert rows["bof/knn"]["config"]["vector"] == "[BoF]" and rows["th/knn"]["config"]["vector"] == "[TH]"
     # independently: the bundled recipe fitted on each fold's training features
     pred = np.empty(len(data), dtype=object)
@@ -413,7 +422,8 @@ def test_rows_name_their_vector_and_the_shipped_row_is_the_bundled_recipe(tmp_pa
 
 def test_paper_mode_has_no_shape_rows(tmp_path):
     data = synth()
-    rep = evaluate_data(data, folds=3, seed=0, report_dir=tmp_path, params=Params(k_neighbors=3, shape_weight=0.0),
+    paper = Params(k_neighbors=3, shape_weight=0.0, casting_weight=0.0, classifier="knn")
+    rep = evaluate_data(data, folds=3, seed=0, report_dir=tmp_path, params=paper,
                         n_words_grid=(), classifiers=("knn",), progress=False, shipped=False)
     assert not [r for r in rep["comparison"] if "shape" in r["config"]["kind"]]
     assert rep["table2"]["combined"]["config"]["vector"] == "[BoF | TH]"

@@ -35,7 +35,8 @@ def _dataset(names: list[str], per: int, seed: int) -> tuple[list[FeatureDescrip
 @pytest.fixture(scope="module")
 def fitted() -> tuple[FeatureClassifier, list]:
     train, y = _dataset(["boss", "other", "rib"], per=4, seed=0)
-    clf = FeatureClassifier(Params(n_words=6, th_weight=0.5, k_neighbors=3, shape_weight=0.0))
+    clf = FeatureClassifier(Params(n_words=6, th_weight=0.5, k_neighbors=3, shape_weight=0.0, casting_weight=0.0,
+                                   classifier="knn"))
     clf.fit(train, y, feature_ids=[f"part{i}/Face{i + 1}" for i in range(len(y))], metadata={"note": "toy"})
     test, _ = _dataset(["boss", "other", "rib"], per=3, seed=5)
     return clf, test
@@ -166,7 +167,7 @@ def test_same_model_same_bytes(tmp_path) -> None:
 
     rng = np.random.default_rng(0)
     descs = [FeatureDescriptor(np.arange(20), rng.random((20, 3)), rng.dirichlet(np.ones(375), 20),
-                               rng.dirichlet(np.ones(50)), {}) for _ in range(6)]
+                               rng.dirichlet(np.ones(50)), {}, casting=rng.random(10)) for _ in range(6)]
     labels = ["boss", "rib", "other"] * 2
     a, b = tmp_path / "a.npz", tmp_path / "b.npz"
     p = Params(n_words=3, shape_weight=0.0)

@@ -24,7 +24,7 @@ def _data(seed: int, per: int = 5):
             th = rng.dirichlet(np.roll(np.linspace(5, 1, 50), 7 * kind))
             shape = np.concatenate([rng.dirichlet(np.ones(9)), rng.random(3)])
             descs.append(FeatureDescriptor(np.arange(k), np.zeros((k, 3)), pfh / pfh.sum(1, keepdims=True), th, {},
-                                           shape=shape))
+                                           shape=shape, casting=rng.random(10)))
             labels.append(name)
     return descs, labels
 
@@ -35,6 +35,7 @@ def test_paper_recipe_of_a_trained_model_equals_training_it() -> None:
     shipped = FeatureClassifier(Params(th_weight=0.5, shape_weight=2.0)).fit(train, y)
     paper = paper_params(shipped.params_)
     assert (paper.k_neighbors, paper.shape_weight, paper.th_weight) == (3, 0.0, 1.0)
+    assert (paper.classifier, paper.casting_weight) == ("knn", 0.0)
     derived = with_recipe(shipped, paper)
     trained = FeatureClassifier(paper).fit(train, y)
     np.testing.assert_allclose(derived.vectors_, trained.vectors_)
@@ -47,6 +48,8 @@ def test_recipe_refuses_what_needs_retraining() -> None:
     paper = FeatureClassifier(paper_params(Params())).fit(train, y)
     with pytest.raises(ValueError, match="no shape block"):
         with_recipe(paper, Params.from_dict({**paper.params_.to_dict(), "shape_weight": 1.0}))
+    with pytest.raises(ValueError, match="no casting block"):
+        with_recipe(paper, Params.from_dict({**paper.params_.to_dict(), "casting_weight": 1.0}))
     with pytest.raises(ValueError, match="n_words"):
         with_recipe(paper, Params.from_dict({**paper.params_.to_dict(), "n_words": 4}))
 

@@ -7,6 +7,7 @@ applied to the precomputed vectors of a fold. The others are candidates to beat 
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Callable
 
 import numpy as np
@@ -19,11 +20,15 @@ from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVC
 
 from ffc_cad.learning.classifier import FeatureClassifier
+from ffc_cad.learning.learners import KNN
 from ffc_cad.params import Params
 
-__all__ = ["PAPER_CLASSIFIER", "CLASSIFIERS", "ShippedKNN", "make_classifier", "cap_neighbors"]
+__all__ = ["PAPER_CLASSIFIER", "SHIPPED_LEARNER", "CLASSIFIERS", "ShippedKNN", "ShippedLearner", "make_classifier",
+           "cap_neighbors"]
 
 PAPER_CLASSIFIER = "knn"
+#: the learner the parameters name (``Params.classifier``), as the shipped FeatureClassifier fits it
+SHIPPED_LEARNER = "shipped"
 
 
 class ShippedKNN(ClassifierMixin, BaseEstimator):
@@ -37,6 +42,26 @@ class ShippedKNN(ClassifierMixin, BaseEstimator):
         self.params = params
 
     def fit(self, X: np.ndarray, y: np.ndarray) -> "ShippedKNN":
+        # the k-NN vote whatever learner the parameters ship with (that one is the "shipped" row)
+        self.clf_ = FeatureClassifier(replace(self.params, classifier=KNN)).fit_vectors(X, [str(v) for v in y])
+        self.classes_ = self.clf_.classes_
+        return self
+
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        return self.clf_.predict_vectors(X)
+
+
+class ShippedLearner(ClassifierMixin, BaseEstimator):
+    """The shipped FeatureClassifier on precomputed vectors, with the learner ``params.classifier`` names.
+
+    Args:
+        params: the parameters (learner and its hyper-parameters, K_N).
+    """
+
+    def __init__(self, params: Params) -> None:
+        self.params = params
+
+    def fit(self, X: np.ndarray, y: np.ndarray) -> "ShippedLearner":
         self.clf_ = FeatureClassifier(self.params).fit_vectors(X, [str(v) for v in y])
         self.classes_ = self.clf_.classes_
         return self
@@ -80,6 +105,7 @@ def _logreg(p: Params) -> ClassifierMixin:
 #: name -> (factory(params), description)
 CLASSIFIERS: dict[str, tuple[Callable[[Params], ClassifierMixin], str]] = {
     "knn": (ShippedKNN, "k-NN, K_N neighbours, majority vote (paper; the shipped FeatureClassifier's vote)"),
+    SHIPPED_LEARNER: (ShippedLearner, "the learner of the parameters (Params.classifier), as FeatureClassifier fits it"),
     "knn-distance": (_knn_distance, "k-NN, max(K_N, 5) neighbours, distance-weighted"),
     "knn-std": (_knn_std, "k-NN, K_N neighbours, on standardised vectors"),
     "svm-rbf": (_svm, "SVM, RBF kernel, C=10, standardised"),

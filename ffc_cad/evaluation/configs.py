@@ -6,8 +6,9 @@ import math
 from dataclasses import replace
 from typing import Sequence
 
-from ffc_cad.evaluation.classifiers import CLASSIFIERS, PAPER_CLASSIFIER
+from ffc_cad.evaluation.classifiers import CLASSIFIERS, PAPER_CLASSIFIER, SHIPPED_LEARNER
 from ffc_cad.evaluation.crossval import Config
+from ffc_cad.evaluation.vectors import shipped_kind
 from ffc_cad.params import Params, ThicknessSign
 
 __all__ = ["N_WORDS_GRID", "TH_WEIGHTS", "KNN_GRID_N_WORDS", "KNN_GRID_TH_WEIGHTS", "th_variant_key", "th_variant_params", "sweep_params", "build_configs"]
@@ -87,6 +88,10 @@ def build_configs(params: Params, th_keys: Sequence[str] = (), n_words_grid: Seq
     if sw:
         cfgs.append(Config(f"combined+shape/{PAPER_CLASSIFIER}", "combined+shape", PAPER_CLASSIFIER, nw, tw, sw,
                            group="table2"))
+    kind = shipped_kind(params)
+    if kind == "combined+shape+casting" or params.classifier != PAPER_CLASSIFIER:
+        # the shipped recipe's vector and learner: this row is the shipped recipe
+        cfgs.append(Config(f"{kind}/{params.classifier}", kind, SHIPPED_LEARNER, nw, tw, sw, group="shipped"))
     cfgs += [Config(f"{k}/{c}", k, c, nw, tw, sw, group="classifiers")
              for k in ("bof", "th", "combined") for c in classifiers if c != PAPER_CLASSIFIER]
     cfgs += [Config(f"combined-sqrt/{c}", "combined-sqrt", c, nw, tw, sw, group="transforms")

@@ -98,7 +98,7 @@ def render_holdout_md(report: dict[str, Any]) -> str:
     c = report["config"]
     lines = [f"# Hold-out score of `{report['model']}` on `{report['dataset']}`", "",
              f"{report['n_features']} features; model: `FeatureClassifier`, vector {c['vector']}, "
-             f"K_N {c['k_neighbors']}. **Accuracy {fmt(report['accuracy'])}**.", "",
+             f"learner {c.get('learner', 'knn')}, K_N {c['k_neighbors']}. **Accuracy {fmt(report['accuracy'])}**.", "",
              "| True \\ Predicted | " + " | ".join(classes) + " | Recall |",
              "|" + "---|" * (len(classes) + 2)]
     for i, t in enumerate(classes):

@@ -9,8 +9,10 @@ from ffc_cad.params import Params
 
 __all__ = ["PAPER_RECIPE", "paper_params", "evaluation_params"]
 
-#: the paper's method (section 3.5, Table 1): [BoF | TH] with equal weights, K_N 3, no shape block
-PAPER_RECIPE: dict[str, Any] = {"k_neighbors": 3, "bof_weight": 1.0, "th_weight": 1.0, "shape_weight": 0.0}
+#: the paper's method (section 3.5, Table 1): [BoF | TH] with equal weights, the k-NN vote with K_N 3,
+#: no shape or casting block
+PAPER_RECIPE: dict[str, Any] = {"k_neighbors": 3, "bof_weight": 1.0, "th_weight": 1.0, "shape_weight": 0.0,
+                                "casting_weight": 0.0, "classifier": "knn"}
 
 
 def paper_params(base: Params) -> Params:

@@ -124,7 +124,10 @@ def render_report_md(report: dict[str, Any]) -> str:
               "Accuracy = mean ± std over folds; recall = pooled over folds. Picking the best of many "
               "configurations on the same folds is optimistic: confirm a choice on another fold seed or dataset.", ""]
         classes = report["classes"]
-        for group, title in (("table2", "Paper's configuration"), ("classifiers", "Classifiers"),
+        for group, title in (("table2", "Paper's configuration"),
+                             ("shipped", "Shipped vector and learner (chosen by nested CV: "
+                                         "docs/evaluation/classifier-selection)"),
+                             ("classifiers", "Classifiers"),
                              ("transforms", "Vector transforms (Hellinger: square-rooted histograms)"),
                              ("th_weight", "Weight of the TH block in the combined vector"),
                              ("knn_grid", "Paper's k-NN: joint N_w x TH weight grid"),

@@ -145,10 +145,11 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
             descriptors: list of :class:`FeatureDescriptor`.
 
         Returns:
-            (n, n_words + n_th [+ n_shape]) float64 ``[bof_weight * BoF | th_weight * TH | shape_weight * SH]``.
+            (n, n_words + n_th [+ n_shape] [+ n_casting]) float64
+            ``[bof_weight * BoF | th_weight * TH | shape_weight * SH | casting_weight * CE]``.
 
         Raises:
-            ValueError: ``shape_weight`` is set but a descriptor has no ``shape`` block.
+            ValueError: ``shape_weight`` or ``casting_weight`` is set but a descriptor lacks that block.
         """
         check_is_fitted(self, "bof_")
         bof = self.bof_.transform([d.pfh for d in descriptors])
@@ -193,7 +194,7 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
         self.n_features_in_ = vectors.shape[1]
         k = min(self.params_.k_neighbors, len(vectors))
         self.nn_ = NearestNeighbors(n_neighbors=k, algorithm="brute").fit(vectors)
-        learner = make_learner(self.params_)
+        learner = make_learner(self.params_, smallest_class=int(np.bincount(label_idx).min()))
         if learner is not None and len(self.classes_) > 1:
             learner.fit(vectors, label_idx)
         self.learner_ = learner if learner is not None and len(self.classes_) > 1 else None

@@ -21,14 +21,20 @@ __all__ = ["KNN", "make_learner"]
 
 #: the paper's learner: :class:`ffc_cad.learning.classifier.FeatureClassifier`'s own K_N vote
 KNN = LEARNERS[0]
+#: scikit-learn's default smallest leaf of gradient boosting
+_BOOSTING_LEAF = 20
 
 
-def make_learner(params: Params) -> ClassifierMixin | None:
+def make_learner(params: Params, smallest_class: int | None = None) -> ClassifierMixin | None:
     """The unfitted scikit-learn estimator of ``params.classifier`` (None for the k-NN vote).
 
     Args:
         params: ``classifier`` and its hyper-parameters (``n_estimators``, ``max_features``, ``svm_c``,
             ``learning_rate``), ``seed`` as the random state.
+        smallest_class: training features of the rarest class. Gradient boosting's leaves hold at
+            least 20 samples (scikit-learn's default) but at most half of this, so that a class added
+            with a handful of labelled samples can still be learned (the bundled model's classes have
+            240 each: the default holds).
 
     Returns:
         A fresh estimator with ``predict_proba`` (its class probabilities are the votes), or None.
@@ -48,6 +54,7 @@ def make_learner(params: Params) -> ClassifierMixin | None:
         return make_pipeline(StandardScaler(), CalibratedClassifierCV(SVC(C=params.svm_c, gamma="scale"),
                                                                       method="sigmoid", ensemble=False))
     if name == "gradient-boosting":
+        leaf = _BOOSTING_LEAF if smallest_class is None else max(1, min(_BOOSTING_LEAF, smallest_class // 2))
         return HistGradientBoostingClassifier(max_iter=params.n_estimators, learning_rate=params.learning_rate,
-                                              early_stopping=False, random_state=params.seed)
+                                              min_samples_leaf=leaf, early_stopping=False, random_state=params.seed)
     raise ValueError(f"unknown classifier {name!r} (expected one of {', '.join(LEARNERS)})")
