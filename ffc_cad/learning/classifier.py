@@ -8,6 +8,7 @@ import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.neighbors import NearestNeighbors
 from sklearn.utils.validation import check_is_fitted
+from threadpoolctl import threadpool_limits
 
 from ffc_cad.learning.bof import BagOfFeatures
 from ffc_cad.learning.learners import make_learner
@@ -196,7 +197,10 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
         self.nn_ = NearestNeighbors(n_neighbors=k, algorithm="brute").fit(vectors)
         learner = make_learner(self.params_, smallest_class=int(np.bincount(label_idx).min()))
         if learner is not None and len(self.classes_) > 1:
-            learner.fit(vectors, label_idx)
+            # one thread: OpenMP's default (a thread per reported CPU) made a boosting fit 15x slower on
+            # a shared 2-core machine, and every model load fits it again
+            with threadpool_limits(limits=1):
+                learner.fit(vectors, label_idx)
         self.learner_ = learner if learner is not None and len(self.classes_) > 1 else None
 
     @staticmethod
@@ -237,7 +241,8 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
         vectors = np.asarray(vectors, dtype=np.float64)
         if vectors.ndim != 2 or vectors.shape[1] != self.vectors_.shape[1]:
             raise ValueError(f"vectors must be (n, {self.vectors_.shape[1]})")
-        proba = self.learner_.predict_proba(vectors)
+        with threadpool_limits(limits=1):
+            proba = self.learner_.predict_proba(vectors)
         out = np.zeros((len(vectors), len(self.classes_)))
         out[:, np.asarray(self.learner_.classes_, dtype=np.int64)] = proba
         return out
