@@ -63,7 +63,14 @@ def render_md(res: dict[str, Any], data_name: str) -> str:
               "", "Inner-CV accuracy of every candidate on all the training data:", "",
               "| Candidate | Accuracy |", "|---|---|"]
     lines += [f"| {k} | {v:.3f} |" for k, v in sorted(ch["inner_accuracy_on_all"].items(), key=lambda kv: -kv[1])]
-    lines += ["", f"Run time {res['seconds']['total']:.0f} s."]
+    from ffc_cad.evaluation.calibration import calibration_md
+
+    lines += [""] + calibration_md(res["families"][res["winner"]]["calibration"],
+                                   f"Calibration of the winner's outer-fold confidences ({res['winner']})")
+    lines += ["![reliability](reliability.png)", "",
+              "ECE of every family's outer-fold confidences: "
+              + ", ".join(f"{f} {r['calibration']['ece']:.3f}" for f, r in res["families"].items()) + ".", ""]
+    lines += [f"Run time {res['seconds']['total']:.0f} s."]
     return "\n".join(lines) + "\n"
 
 
@@ -74,6 +81,10 @@ def write(res: dict[str, Any], out: Path, data_name: str) -> None:
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "selection.json", json.dumps({"data": data_name, **res}, indent=1) + "\n")
     atomic_write_text(out / "selection.md", render_md(res, data_name))
+    from ffc_cad.evaluation.calibration import ReliabilityBin, plot_reliability
+
+    bins = [ReliabilityBin(**b) for b in res["families"][res["winner"]]["calibration"]["bins"]]
+    plot_reliability(bins, out / "reliability.png", f"{res['winner']}, outer folds of {data_name}")
 
 
 def _rel(p: Path) -> str:

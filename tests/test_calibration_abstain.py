@@ -60,15 +60,21 @@ def test_report_marks_votes_below_the_threshold_uncertain() -> None:
 
 
 def test_report_names_the_nearest_training_features() -> None:
-    """k-NN transparency: the report lists the K_N training features that voted, and their labels add
-    up to the votes."""
+    """k-NN transparency: the report lists the K_N nearest training features; under the k-NN vote their
+    labels add up to the votes. With another learner (the bundled model's) the list is the same as the
+    k-NN vote of the same model would name."""
+    from ffc_cad.learning.recipe import with_recipe
+
     clf = api.load_model(None)
     fmap = load_feature_map(SAMPLE)
     rep = api.classify(fmap.part_path(), fmap, model=clf)
+    knn = with_recipe(clf, dataclasses.replace(clf.params_, classifier="knn"))
+    knn_rep = api.classify(fmap.part_path(), fmap, model=knn) if clf.learner_ is not None else rep
     known = set(clf.feature_ids_)
-    for f in rep.features:
+    for f, g in zip(rep.features, knn_rep.features):
         assert len(f.neighbours) == clf.params_.k_neighbors
         assert all(n["id"] in known for n in f.neighbours)
-        for c, v in f.votes.items():
-            assert sum(n["label"] == c for n in f.neighbours) / clf.params_.k_neighbors == pytest.approx(v)
+        assert f.neighbours == g.neighbours
+        for c, v in g.votes.items():
+            assert sum(n["label"] == c for n in g.neighbours) / clf.params_.k_neighbors == pytest.approx(v)
         assert f.to_dict()["neighbours"] == f.neighbours

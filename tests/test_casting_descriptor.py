@@ -154,3 +154,14 @@ def test_bad_input():
         casting_descriptor(v, t, n, np.array([], dtype=np.int64))
     with pytest.raises(ValueError):
         casting_descriptor(v, t, n, np.array([len(v)]))
+
+
+def test_describe_carries_the_block_of_its_mesh_and_key_points():
+    from ffc_cad.descriptors import describe
+    from ffc_cad.mesh.surface import SurfaceMesh
+
+    v, t, n = _boss(6.0, 8.0, core=2.0)
+    d = describe(SurfaceMesh(v, t, n, np.zeros(len(v), np.int64)), P)
+    assert d.casting.shape == (casting.N_CASTING,) and "casting" in d.timings
+    np.testing.assert_array_equal(d.casting, casting_descriptor(v, t, n, d.keypoints))
+    assert d.casting[IDX["core_ratio"]] == pytest.approx(2.0 / 6.0, abs=0.05)

@@ -72,6 +72,10 @@ def test_nested_selection_scores_families_and_picks_the_casting_block(small_grid
     assert res["winner"] == max(selection.FAMILIES, key=lambda f: (res["families"][f]["accuracy"],
                                                                   -selection.FAMILIES.index(f)))
     assert res["chosen"]["recipe"]["classifier"] == res["winner"]
+    for fam in res["families"].values():  # the out-of-fold confidences are calibrated against correctness
+        cal = fam["calibration"]
+        assert 0.0 <= cal["ece"] <= 1.0 and sum(b["count"] for b in cal["bins"]) == len(d)
+    assert res["families"]["knn"]["calibration"]["abstain"]["accuracy_kept"] == 1.0
     # per outer fold: 2 inner codebooks on subsets of the outer training part, then the outer one
     outer = [f for f in fits if len(f[0]) + len(f[1]) == len(d)]
     assert len(outer) >= 3

@@ -26,6 +26,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 from sklearn.model_selection import StratifiedGroupKFold
 
+from ffc_cad.evaluation.calibration import calibration_block
 from ffc_cad.evaluation.data import EvalData
 from ffc_cad.evaluation.folds import class_order
 from ffc_cad.evaluation.vectors import fold_bof_vectors
@@ -91,8 +92,12 @@ def _block_vectors(data: EvalData, bof: np.ndarray, rows: np.ndarray, params: Pa
 
 
 def _score_split(data: EvalData, train: np.ndarray, test: np.ndarray, cands: Sequence[Candidate], base: Params,
-                 seconds: dict[str, float]) -> dict[Candidate, np.ndarray]:
-    """Predictions of every candidate on ``test``, trained on ``train`` (one codebook for all)."""
+                 seconds: dict[str, float], confidences: dict[Candidate, np.ndarray] | None = None
+                 ) -> dict[Candidate, np.ndarray]:
+    """Predictions of every candidate on ``test``, trained on ``train`` (one codebook for all).
+
+    ``confidences``, when given, receives each candidate's confidence (its vote for the predicted label).
+    """
     fv = fold_bof_vectors(data.pfh, data.ids, train, test, base.n_words, base)
     y_tr = [data.labels[i] for i in train]
     out = {}
@@ -100,7 +105,11 @@ def _score_split(data: EvalData, train: np.ndarray, test: np.ndarray, cands: Seq
         p = c.params(base)
         t0 = time.perf_counter()
         clf = FeatureClassifier(p).fit_vectors(_block_vectors(data, fv.train, train, p), y_tr)
-        out[c] = np.asarray(clf.predict_vectors(_block_vectors(data, fv.test, test, p)), dtype=object)
+        x_te = _block_vectors(data, fv.test, test, p)
+        out[c] = np.asarray(clf.predict_vectors(x_te), dtype=object)
+        if confidences is not None:
+            votes = clf.votes_vectors(x_te)
+            confidences[c] = votes[np.arange(len(test)), np.searchsorted(clf.classes_, out[c].astype(str))]
         seconds[c.family] = seconds.get(c.family, 0.0) + time.perf_counter() - t0
     return out
 
@@ -149,7 +158,8 @@ def nested_selection(data: EvalData, base: Params, *, outer: int = 5, inner: int
         tick: called with a message after each outer fold.
 
     Returns:
-        JSON-ready dict: ``families`` (outer scores and each fold's choice), ``reference``,
+        JSON-ready dict: ``families`` (outer scores, each fold's choice, the calibration of the
+        out-of-fold confidences at ``base.abstain_below``), ``reference``,
         ``winner``, ``chosen`` (the winner's recipe from the inner procedure on all the data, and
         every candidate's accuracy there), ``seconds``.
     """
@@ -158,15 +168,18 @@ def nested_selection(data: EvalData, base: Params, *, outer: int = 5, inner: int
     classes = class_order(data.labels)
     folds = grouped_folds(data.labels, groups, outer, seed)
     preds = {f: np.empty(len(data), dtype=object) for f in FAMILIES}
+    conf = {f: np.zeros(len(data)) for f in FAMILIES}
     ref_pred = np.empty(len(data), dtype=object)
     choices: dict[str, list[str]] = {f: [] for f in FAMILIES}
     seconds: dict[str, float] = {}
     for k, (tr, te) in enumerate(folds):
         best, _ = _inner_choice(data, tr, groups, inner, seed, base, seconds)
         fams = list(best.values())
-        got = _score_split(data, tr, te, fams, base, seconds)
+        got_conf: dict[Candidate, np.ndarray] = {}
+        got = _score_split(data, tr, te, fams, base, seconds, got_conf)
         for f, c in best.items():
             preds[f][te] = got[c]
+            conf[f][te] = got_conf[c]
             choices[f].append(c.name)
         if reference is not None:
             fv = fold_bof_vectors(data.pfh, data.ids, tr, te, reference.n_words, reference)
@@ -176,7 +189,9 @@ def nested_selection(data: EvalData, base: Params, *, outer: int = 5, inner: int
         if tick:
             tick(f"outer fold {k + 1}/{outer}: " + ", ".join(f"{f} {np.mean(preds[f][te] == np.asarray(data.labels, dtype=object)[te]):.3f}"
                                                           for f in FAMILIES))
-    fam_out = {f: {**_summary(data.labels, preds[f], folds, classes), "chosen_per_fold": choices[f]} for f in FAMILIES}
+    y = np.asarray(data.labels, dtype=object)
+    fam_out = {f: {**_summary(data.labels, preds[f], folds, classes), "chosen_per_fold": choices[f],
+                   "calibration": calibration_block(conf[f], preds[f] == y, base.abstain_below)} for f in FAMILIES}
     # the winner: best outer accuracy; ties go to the family listed first (the paper's k-NN)
     winner = max(FAMILIES, key=lambda f: (fam_out[f]["accuracy"], -FAMILIES.index(f)))
     best_all, acc_all = _inner_choice(data, np.arange(len(data)), groups, inner, seed, base, seconds)
