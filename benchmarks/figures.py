@@ -76,7 +76,9 @@ def _cv(eval_dir: Path, folds: int, shipped, paper) -> dict:
         rows["shipped"]["by_seed"][str(seed)] = _cv_row(ship)
         c = ship["config"]
         vector = c["vector"].replace("|", "\\|")  # a literal bar inside a Markdown table cell
-        rows["shipped"]["label"] = f"**shipped: {vector}, k-NN K_N {c['k_neighbors']}**"
+        learner = c.get("learner", "knn")
+        how = f"k-NN K_N {c['k_neighbors']}" if learner == "knn" else f"{learner} (nested CV)"
+        rows["shipped"]["label"] = f"**shipped: {vector}, {how}**"
         reports[str(seed)] = {"paper": _rel(eval_dir / f"paper-like-s{seed}-paper" / "report.json"),
                               "shipped": _rel(eval_dir / f"paper-like-s{seed}" / "report.json"),
                               "n_features": rep_s["dataset"]["n_features"]}

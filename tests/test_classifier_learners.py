@@ -11,7 +11,7 @@ import pytest
 from sklearn.base import clone
 
 from ffc_cad.descriptors import FeatureDescriptor
-from ffc_cad.learning import FeatureClassifier, load_model, save_model
+from ffc_cad.learning import FeatureClassifier, learners, load_model, save_model
 from ffc_cad.learning.recipe import with_recipe
 from ffc_cad.params import LEARNERS, Params, ParamsError
 
@@ -67,8 +67,11 @@ def test_model_file_refits_the_same_learner(tmp_path: Path, learner: str) -> Non
         assert sorted(zf.namelist()) == ["codebook.npy", "labels.npy", "model.json", "vectors.npy"]  # no estimator
         meta = json.loads(zf.read("model.json"))
     assert meta["schema_version"] == 3 and meta["params"]["classifier"] == learner
+    learners._FITTED.clear()  # no fit to reuse: the load fits again
     back = load_model(path)
+    assert back.learner_ is not clf.learner_
     assert np.array_equal(back.votes(test), clf.votes(test))  # refitted with the fixed random state
+    assert load_model(path).learner_ is back.learner_  # the same model again in this process: the fit is reused
     assert np.array_equal(back.predict(test), clf.predict(test))
     assert back.get_params() == clf.get_params()
     fresh = clone(clf)

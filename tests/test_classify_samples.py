@@ -15,7 +15,7 @@ from ffc_cad.classes import colour_for
 from ffc_cad.featuremap import load_feature_map, parse_face_name
 
 SAMPLES = sorted((Path(__file__).resolve().parents[1] / "samples").glob("*.features.json"))
-TIMINGS = {"tessellate", "keypoints", "pfh", "th", "shape", "bof", "knn"}
+TIMINGS = {"tessellate", "keypoints", "pfh", "th", "shape", "casting", "bof", "knn"}
 
 
 def ffc(*args: str) -> subprocess.CompletedProcess:
@@ -44,7 +44,8 @@ def test_sample_labels_and_write_back(tmp_path, fmap_path):
     assert {k: v["label"] for k, v in got.items()} == expected
     for f in report["features"]:
         assert set(f["timings_s"]) == TIMINGS
-        assert 0 < f["confidence"] <= 1 and abs(sum(f["votes"].values()) - 1) < 1e-6
+        # votes are class probabilities written with 4 decimals: each may be off by 0.5e-4
+        assert 0 < f["confidence"] <= 1 and abs(sum(f["votes"].values()) - 1) <= 0.5e-4 * len(f["votes"]) + 1e-12
         assert f["votes"][f["label"]] == max(f["votes"].values())
         assert f["n_keypoints"] >= 10 and f["n_vertices"] > f["n_keypoints"]
         assert 0.35 < f["mean_edge_mm"] < 0.65  # near the 0.5 mm target

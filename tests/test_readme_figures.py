@@ -33,8 +33,11 @@ def test_artefacts_hold_what_the_tables_say() -> None:
     for seed, rep in figures["cv"]["reports"].items():
         full = json.loads((ROOT / rep["shipped"]).read_text())
         assert full["shipped"]["accuracy_mean"] == shipped["by_seed"][seed]["accuracy_mean"]
-        # the shipped row is the combined+shape k-NN row of the same folds (one vector builder)
-        row = next(r for r in full["comparison"] if r["name"] == "combined+shape/knn")
+        # the shipped row is the row of the shipped vector and learner on the same folds (one vector builder);
+        # reports of schema-2 models name no learner or casting block: the k-NN on [BoF | TH | shape]
+        p = {"casting_weight": 0.0, "classifier": "knn", **full["params"]}
+        kind = "combined+shape+casting" if p["casting_weight"] else "combined+shape"
+        row = next(r for r in full["comparison"] if r["name"] == f"{kind}/{p['classifier']}")
         assert row["confusion"] == full["shipped"]["confusion"]
         assert full["params"] == figures["model"]["params"]
         paper = json.loads((ROOT / rep["paper"]).read_text())

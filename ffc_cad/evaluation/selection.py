@@ -29,6 +29,7 @@ from sklearn.model_selection import StratifiedGroupKFold
 from ffc_cad.evaluation.calibration import calibration_block
 from ffc_cad.evaluation.data import EvalData
 from ffc_cad.evaluation.folds import class_order
+from ffc_cad.evaluation.runner import json_safe
 from ffc_cad.evaluation.vectors import fold_bof_vectors
 from ffc_cad.learning.classifier import FeatureClassifier
 from ffc_cad.learning.vectors import combined_vectors
@@ -196,7 +197,7 @@ def nested_selection(data: EvalData, base: Params, *, outer: int = 5, inner: int
     winner = max(FAMILIES, key=lambda f: (fam_out[f]["accuracy"], -FAMILIES.index(f)))
     best_all, acc_all = _inner_choice(data, np.arange(len(data)), groups, inner, seed, base, seconds)
     chosen = best_all[winner].params(base)
-    return {
+    return json_safe({
         "n_features": len(data), "n_parts": int(groups.max() + 1), "classes": classes,
         "outer_folds": outer, "inner_folds": inner, "seed": seed, "grouped_by": "part",
         "grid": {f: [c.name for c in candidates(f)] for f in FAMILIES},
@@ -207,7 +208,7 @@ def nested_selection(data: EvalData, base: Params, *, outer: int = 5, inner: int
         "chosen": {"candidate": best_all[winner].name, "recipe": _recipe(chosen),
                    "inner_accuracy_on_all": acc_all},
         "seconds": {"total": time.perf_counter() - t_start, "fit_predict_by_family": seconds},
-    }
+    })
 
 
 def _recipe(p: Params) -> dict[str, Any]:

@@ -11,7 +11,7 @@ from sklearn.utils.validation import check_is_fitted
 from threadpoolctl import threadpool_limits
 
 from ffc_cad.learning.bof import BagOfFeatures
-from ffc_cad.learning.learners import make_learner
+from ffc_cad.learning.learners import fit_learner
 from ffc_cad.learning.vectors import combined_vectors, vector_width
 from ffc_cad.params import Params
 
@@ -195,13 +195,8 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
         self.n_features_in_ = vectors.shape[1]
         k = min(self.params_.k_neighbors, len(vectors))
         self.nn_ = NearestNeighbors(n_neighbors=k, algorithm="brute").fit(vectors)
-        learner = make_learner(self.params_, smallest_class=int(np.bincount(label_idx).min()))
-        if learner is not None and len(self.classes_) > 1:
-            # one thread: OpenMP's default (a thread per reported CPU) made a boosting fit 15x slower on
-            # a shared 2-core machine, and every model load fits it again
-            with threadpool_limits(limits=1):
-                learner.fit(vectors, label_idx)
-        self.learner_ = learner if learner is not None and len(self.classes_) > 1 else None
+        # a single class leaves nothing to learn: the k-NN vote (which then always names it) stands in
+        self.learner_ = fit_learner(self.params_, vectors, label_idx) if len(self.classes_) > 1 else None
 
     @staticmethod
     def _check_label(label: object) -> str:

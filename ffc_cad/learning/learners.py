@@ -8,6 +8,11 @@ one job) gives the same fitted estimator on every load.
 
 from __future__ import annotations
 
+import hashlib
+import json
+from collections import OrderedDict
+
+import numpy as np
 from sklearn.base import ClassifierMixin
 from sklearn.calibration import CalibratedClassifierCV
 from sklearn.ensemble import HistGradientBoostingClassifier, RandomForestClassifier
@@ -17,12 +22,16 @@ from sklearn.svm import SVC
 
 from ffc_cad.params import LEARNERS, Params
 
-__all__ = ["KNN", "make_learner"]
+__all__ = ["KNN", "make_learner", "fit_learner"]
 
 #: the paper's learner: :class:`ffc_cad.learning.classifier.FeatureClassifier`'s own K_N vote
 KNN = LEARNERS[0]
 #: scikit-learn's default smallest leaf of gradient boosting
 _BOOSTING_LEAF = 20
+#: fitted learners by content (parameters, vectors, labels): loading the same model again in one process
+#: (tests, a batch worker, the API) reuses the fit instead of repeating it; predicting does not change them
+_FITTED: OrderedDict[str, ClassifierMixin] = OrderedDict()
+_FITTED_MAX = 4
 
 
 def make_learner(params: Params, smallest_class: int | None = None) -> ClassifierMixin | None:
@@ -58,3 +67,40 @@ def make_learner(params: Params, smallest_class: int | None = None) -> Classifie
         return HistGradientBoostingClassifier(max_iter=params.n_estimators, learning_rate=params.learning_rate,
                                               min_samples_leaf=leaf, early_stopping=False, random_state=params.seed)
     raise ValueError(f"unknown classifier {name!r} (expected one of {', '.join(LEARNERS)})")
+
+
+def fit_learner(params: Params, vectors: np.ndarray, labels: np.ndarray) -> ClassifierMixin | None:
+    """:func:`make_learner` fitted on ``vectors`` and ``labels`` (one thread), or None for the k-NN vote.
+
+    The fit is deterministic (fixed random state), so a learner already fitted in this process on the
+    same parameters and arrays is returned instead of fitting again.
+
+    Args:
+        params: the learner and its hyper-parameters.
+        vectors: (n, d) float training vectors.
+        labels: (n,) int class indices (at least two classes).
+
+    Returns:
+        The fitted estimator, or None when ``params.classifier`` is the k-NN vote.
+    """
+    from threadpoolctl import threadpool_limits
+
+    if params.classifier == KNN:
+        return None
+    vectors = np.ascontiguousarray(vectors, dtype=np.float64)
+    labels = np.ascontiguousarray(labels, dtype=np.int64)
+    h = hashlib.sha256(json.dumps(params.to_dict(), sort_keys=True).encode())
+    h.update(str(vectors.shape).encode() + vectors.tobytes() + labels.tobytes())
+    key = h.hexdigest()
+    if key in _FITTED:
+        _FITTED.move_to_end(key)
+        return _FITTED[key]
+    learner = make_learner(params, smallest_class=int(np.bincount(labels).min()))
+    # one thread: OpenMP's default (a thread per CPU) made a boosting fit 15x slower on a shared 2-core
+    # machine, and every model load fits it again
+    with threadpool_limits(limits=1):
+        learner.fit(vectors, labels)
+    _FITTED[key] = learner
+    while len(_FITTED) > _FITTED_MAX:
+        _FITTED.popitem(last=False)
+    return learner
