@@ -120,3 +120,15 @@ def test_bad_learner_settings_are_refused() -> None:
         Params(max_features=1.5)
     with pytest.raises(ParamsError, match="svm_c"):
         Params(svm_c=0.0)
+
+
+def test_train_and_evaluate_options_set_the_learner_and_the_casting_weight() -> None:
+    from ffc_cad.cli import build_parser
+
+    args = build_parser().parse_args(["train", "data", "--out", "m.npz", "--classifier", "svm", "--casting-weight", "0.5"])
+    from ffc_cad.cli import _params_from_args
+
+    p = _params_from_args(Params(), args)
+    assert (p.classifier, p.casting_weight) == ("svm", 0.5)
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["evaluate", "data", "--classifier", "perceptron"])
