@@ -48,6 +48,10 @@ def fmt(xs: list[float]) -> str:
     return f"{statistics.median(xs):7.3f}" + (f" ± {statistics.pstdev(xs):.3f}" if len(xs) > 1 else "")
 
 
+#: the stages of identifying one feature once it is meshed (the paper's Table 3 identification phase)
+IDENTIFICATION = ("keypoints", "pfh", "th", "shape", "casting", "bof", "classify")
+
+
 def identification(repeat: int) -> dict:
     from ffc_cad import api
     from ffc_cad.cad.reader import load_part
@@ -57,7 +61,10 @@ def identification(repeat: int) -> dict:
     step = tmp / "boss.step"
     faces = mid_size_boss(step)
     save_feature_map(make_feature_map("boss.step", [("boss-1", faces, None)]), tmp / "boss.features.json")
+    # a process pays this once (the booster is fitted again from the stored vectors on load)
+    t0 = time.perf_counter()
     clf = api.load_model()
+    t_load = time.perf_counter() - t0
     stages: dict[str, list[float]] = {}
     totals, step_to_labels = [], []
     nv = nk = 0
@@ -71,7 +78,7 @@ def identification(repeat: int) -> dict:
         stages.setdefault("read STEP", []).append(t_read)
         for k, v in f.timings_s.items():
             stages.setdefault(k, []).append(v)
-        totals.append(sum(f.timings_s[k] for k in ("keypoints", "pfh", "th", "bof", "knn")))
+        totals.append(sum(f.timings_s[k] for k in IDENTIFICATION))
         t0 = time.perf_counter()
         api.classify(step, tmp / "boss.features.json", model=clf, out_step=tmp / "out.step")
         step_to_labels.append(time.perf_counter() - t0)
@@ -83,19 +90,22 @@ def identification(repeat: int) -> dict:
         "keypoints": "key point sampling (k-means++/k-means)",
         "pfh": "PFH calculation",
         "th": "TH calculation",
+        "shape": "orientation and proportions",
+        "casting": "casting-engineer block",
         "bof": "BoF feature vector",
-        "knn": "feature class identification (k-NN)",
+        "classify": "feature class identification (learner)",
     }
     for k, label in names.items():
         if k in stages:
             print(f"  {label:<34} {fmt(stages[k])}")
-    print(f"  {'identification (kp+PFH+TH+BoF+kNN)':<34} {fmt(totals)}   (paper: ~31 s)")
+    print(f"  {'identification (all the above)':<34} {fmt(totals)}   (paper: ~31 s)")
+    print(f"  {'model load (once per process)':<34} {t_load:8.3f}")
     print(f"  {'STEP-to-labels, incl. STEP output':<34} {fmt(step_to_labels)}")
     med = {k: statistics.median(v) for k, v in stages.items()}
     return {"schema": "ffc-benchmark-pipeline/1", "feature": "hollow boss on a plate (benchmarks/pipeline.py)",
             "n_vertices": nv, "n_keypoints": nk, "repeat": repeat, "cores": os.cpu_count(),
             "python": sys.version.split()[0], "median_s": med, "runs_s": stages,
-            "identification_median_s": statistics.median(totals),
+            "identification_median_s": statistics.median(totals), "model_load_s": t_load,
             "step_to_labels_median_s": statistics.median(step_to_labels)}
 
 

@@ -153,10 +153,10 @@ def _results(described: list, clf) -> list[FeatureResult]:
         t_bof = time.perf_counter() - t0
         t0 = time.perf_counter()
         votes = clf.votes_vectors(vec)[0]
-        t_knn = time.perf_counter() - t0
+        t_classify = time.perf_counter() - t0
         classes = [str(c) for c in clf.classes_]
         best = str(clf.decide(votes[None, :], vec)[0])
-        timings = dict(d.timings, bof=t_bof, knn=t_knn)
+        timings = dict(d.timings, bof=t_bof, classify=t_classify)
         near = [{"id": str(clf.feature_ids_[i]), "label": str(clf.classes_[clf.labels_[i]])}
                 for i in clf.neighbours(vec)[0]]
         results.append(

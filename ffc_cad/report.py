@@ -13,7 +13,7 @@ from ffc_cad.fileio import atomic_write_text
 __all__ = ["REPORT_FORMAT", "FeatureResult", "ClassificationReport"]
 
 REPORT_FORMAT = "ffc-report/1"
-TIMING_KEYS = ("tessellate", "keypoints", "pfh", "th", "shape", "casting", "bof", "knn")
+TIMING_KEYS = ("tessellate", "keypoints", "pfh", "th", "shape", "casting", "bof", "classify")
 
 
 @dataclass

@@ -15,7 +15,7 @@ from ffc_cad.classes import colour_for
 from ffc_cad.featuremap import load_feature_map, parse_face_name
 
 SAMPLES = sorted((Path(__file__).resolve().parents[1] / "samples").glob("*.features.json"))
-TIMINGS = {"tessellate", "keypoints", "pfh", "th", "shape", "casting", "bof", "knn"}
+TIMINGS = {"tessellate", "keypoints", "pfh", "th", "shape", "casting", "bof", "classify"}
 
 
 def ffc(*args: str) -> subprocess.CompletedProcess:

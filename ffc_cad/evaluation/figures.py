@@ -63,7 +63,9 @@ def _generalisation(fig: dict[str, Any]) -> str:
 _BENCH_ROWS = (("read STEP", "read STEP (OCP)", None), ("tessellate", "dense tessellation (gmsh)", None),
                ("keypoints", "key point sampling (k-means++ / k-means)", "keypoint_sampling"),
                ("pfh", "PFH calculation", "pfh"), ("th", "TH calculation", "th"),
-               ("bof", "BoF feature vector", "bof_vector"), ("knn", "k-NN identification", "class_identification"))
+               ("shape", "orientation and proportions (ours)", None), ("casting", "casting-engineer block (ours)", None),
+               ("bof", "BoF feature vector", "bof_vector"),
+               ("classify", "class identification (shipped learner; paper: k-NN)", "class_identification"))
 
 
 def _seconds(x: float | None) -> str:
@@ -77,10 +79,12 @@ def _benchmark(bench: dict[str, Any]) -> str:
     for key, label, pkey in _BENCH_ROWS:
         if key in med:
             lines.append(f"| {label} | {_seconds(med[key])} | {_seconds(paper.get(pkey)) if pkey else '–'} |")
-    lines.append(f"| **identification (key points + PFH + TH + BoF + k-NN)** | "
+    lines.append(f"| **identification (all the stages above but reading and tessellation)** | "
                  f"**{_seconds(bench['identification_median_s'])}** | **{_seconds(paper['total'])}** |")
     lines.append(f"| STEP-to-labels, including tessellation and the labeled STEP | "
                  f"{_seconds(bench['step_to_labels_median_s'])} | – |")
+    if "model_load_s" in bench:
+        lines.append(f"| model load, once per process (not in the rows above) | {_seconds(bench['model_load_s'])} | – |")
     return "\n".join(lines)
 
 
