@@ -8,6 +8,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import build123d as bd
 import pytest
 from OCP.BRepCheck import BRepCheck_Analyzer
 
@@ -163,6 +164,39 @@ def test_stepped_pad_has_stacked_levels_and_glyph_is_low() -> None:
     for spec in _specs(FeatureKind.OTHER_GLYPH):
         bb = _above(spec.solid, 0.0).bounding_box()
         assert bb.max.Z <= 3.0 + 1e-6 and max(bb.max.X - bb.min.X, bb.max.Y - bb.min.Y) >= 3 * bb.max.Z
+
+
+def _cylinders(shape) -> list[tuple[float, np.ndarray]]:  # noqa: ANN001 - build123d shape
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_Cylinder
+
+    out = []
+    for f in shape.faces():
+        ad = BRepAdaptor_Surface(f.wrapped)
+        if ad.GetType() == GeomAbs_Cylinder:
+            c = ad.Cylinder()
+            d = c.Axis().Direction()
+            out.append((c.Radius(), np.array([d.X(), d.Y(), d.Z()])))
+    return out
+
+
+def test_block_is_a_long_pad_with_drilled_holes_and_no_round_wall() -> None:
+    specs = _specs(FeatureKind.OTHER_BLOCK, n=10)
+    assert sum(s.params["clevis"] for s in specs) >= 1 and sum(not s.params["clevis"] for s in specs) >= 3
+    for spec in specs:
+        above = _above(spec.solid, 0.0)
+        bb = above.bounding_box()
+        lx, ly = bb.max.X - bb.min.X, bb.max.Y - bb.min.Y
+        assert lx >= 1.15 * ly, spec.params  # long along its x axis
+        cyl = _cylinders(above)
+        # drilled holes: narrow cylinders, vertical from the top (or the clevis's cross bore along x)
+        holes = [r for r, d in cyl if r < 0.3 * ly and (abs(d[2]) > 0.999 or abs(d[0]) > 0.999)]
+        assert len(holes) >= 2 or (spec.params["clevis"] and len(holes) >= 1), spec.params
+        # a pad, not a boss: no wall is a cylinder as wide as the block
+        assert all(r < 0.4 * ly for r, _ in cyl), spec.params
+        if spec.params["clevis"]:  # the U-slot: the top is two cheeks, so a section below the top is two pieces
+            cut = spec.solid & (bd.Pos(0, 0, bb.max.Z - 0.3) * bd.Box(1000, 1000, 0.2))
+            assert len(cut.solids()) == 2, spec.params
 
 
 def _part(family: Family, seed: int):  # noqa: ANN202

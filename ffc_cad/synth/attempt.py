@@ -16,10 +16,11 @@ from ffc_cad.featuremap import make_feature_map, save_feature_map
 from ffc_cad.fileio import atomic_output
 from ffc_cad.synth.assemble import BuiltPart, build_part
 from ffc_cad.synth.history import HistoryError
+from ffc_cad.synth.labels import Envelope, check_labels
 from ffc_cad.synth.stepio import match_faces, write_step
 from ffc_cad.synth.types import Family, Label
 
-__all__ = ["part_rng", "attempt_part", "write_part", "feature_kinds", "feature_params"]
+__all__ = ["part_rng", "attempt_part", "write_part", "label_problems", "feature_kinds", "feature_params"]
 
 
 def part_rng(seed: int, index: int, attempt: int) -> np.random.Generator:
@@ -47,8 +48,22 @@ def attempt_part(family: Family, seed: int, index: int, attempt: int, want: list
         return "failed", {"error": str(exc)}
     except OutputError as exc:
         return "output-error", {"error": str(exc)}
+    problems = label_problems(built, out, stem)
+    if problems:
+        # a part whose written labels fail the independent check is never training data: redraw it
+        for suffix in (".step", ".features.json"):
+            (out / f"{stem}{suffix}").unlink(missing_ok=True)
+        return "failed", {"error": f"label check: {problems[0]}"}
     return "ok", {"labels": got, "missing": list(built.params["missing"]), "kinds": feature_kinds(built),
                   "params": feature_params(built)}
+
+
+def label_problems(built: BuiltPart, out: Path, stem: str) -> list[str]:
+    """The written part and map checked against the features' solids (:func:`ffc_cad.synth.labels.check_labels`):
+    every labelled face lies on its feature, no unlabelled face lies on one."""
+    envs = {fid: Envelope(built.envelope(k), float(built.features[k - 1].spec.params.get("base_fillet", 0.0)))
+            for fid, k in zip(feature_kinds(built), sorted(built.feature_faces()))}
+    return check_labels(out / f"{stem}.step", out / f"{stem}.features.json", envs)
 
 
 def feature_kinds(built: BuiltPart) -> dict[str, str]:

@@ -22,7 +22,7 @@ __all__ = ["CASTING_BOSS_KINDS", "CASTING_RIB_KINDS", "CASTING_OTHER_KINDS", "bu
 CASTING_BOSS_KINDS = (FeatureKind.BOSS_GUSSETED, FeatureKind.BOSS_CORED, FeatureKind.BOSS_PATTERN,
                       FeatureKind.BOSS_SLOT, FeatureKind.BOSS_BORE)
 CASTING_RIB_KINDS = (FeatureKind.RIB_DRAFTED, FeatureKind.RIB_CROSS, FeatureKind.RIB_TEE, FeatureKind.RIB_NETWORK)
-CASTING_OTHER_KINDS = (FeatureKind.OTHER_STEPPED, FeatureKind.OTHER_GLYPH)
+CASTING_OTHER_KINDS = (FeatureKind.OTHER_STEPPED, FeatureKind.OTHER_GLYPH, FeatureKind.OTHER_BLOCK)
 
 _UP = (bd.Align.CENTER, bd.Align.CENTER, bd.Align.MIN)
 
@@ -327,6 +327,57 @@ def _stepped(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     return FeatureSpec(FeatureKind.OTHER_STEPPED, solid, 0.0, r + bf + 0.3, bf, None, params)
 
 
+def _block(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    """A mounting block: a rounded rectangle 1.2-3 times as long as wide, standing 0.3-1.2 times its width,
+    drafted 0-3 deg, carrying a row or grid of 2-6 drilled holes from its top; a third of them are clevis
+    blocks, a U-slot across the middle and a cross bore through both cheeks (cast brackets and covers
+    carry such blocks: they are pads, not bosses, however many holes they have)."""
+    bf = _base_fillet(rng, 0.4, 2.5)
+    w = feature_size(rng, 8.0, min(45.0, 0.9 * site.space))
+    length = w * float(rng.uniform(1.2, 3.0))
+    half = (length - w) / 2
+    radius = w / math.sqrt(2) + bf + 0.5
+    if half + radius > site.space:
+        return None
+    h = float(np.clip(w * rng.uniform(0.3, 1.2), 4.0, 60.0))
+    draft = 0.0 if rng.random() < 0.5 else float(rng.uniform(0.5, 3.0))
+    draft = draft_ok(w, h, draft, 0.6 * w)
+    grow = site.embed * math.tan(math.radians(draft))
+    corner = w * float(rng.uniform(0.05, 0.25))
+    solid = prism(bd.Sketch() + bd.RectangleRounded(length + 2 * grow, w + 2 * grow, corner + grow),
+                  -site.embed, h + site.embed, draft)
+    shrink = h * math.tan(math.radians(draft))
+    top_l, top_w = length - 2 * shrink, w - 2 * shrink
+    rt = float(np.clip(top_w * rng.uniform(0.08, 0.15), 1.0, 5.0))
+    clevis = h >= 8.0 and rng.random() < 0.35
+    slot = 0.0
+    if clevis:
+        slot = top_l * float(rng.uniform(0.25, 0.4))
+        depth = h * float(rng.uniform(0.4, 0.7))
+        solid = solid - bd.Pos(0, 0, h - depth) * bd.Box(slot, 3 * w, depth + 1.0, align=_UP)
+        rc = min(0.3 * depth, 0.3 * top_w)
+        solid = solid - bd.Pos(0, 0, h - depth / 2) * bd.Rot(0, 90, 0) * bd.Cylinder(rc, 3 * length)
+        cheek = (top_l - slot) / 2
+        xs = [-(slot + cheek) / 2, (slot + cheek) / 2] if cheek > 2 * rt + 2.0 else []
+        ys = [0.0]
+    else:
+        n = int(rng.integers(2, 4))
+        pitch = (top_l - 2 * rt - 3.0) / max(n - 1, 1)
+        xs = [pitch * (i - (n - 1) / 2) for i in range(n)] if pitch > 2 * rt + 1.0 else []
+        ys = [-(top_w / 4), top_w / 4] if top_w > 4 * rt + 5.0 and rng.random() < 0.4 else [0.0]
+    hole_depth = min(h * float(rng.uniform(0.4, 0.9)), h - 0.5)
+    for x in xs:
+        for y in ys:
+            solid = solid - bd.Pos(x, y) * _hole_tool(rt, h, hole_depth)
+    if not clevis:
+        solid, used = _round_top(rng, solid, h, 1.0)
+    else:
+        used = 0.0
+    params = {"length": length, "width": w, "height": h, "draft_deg": draft, "holes": len(xs) * len(ys),
+              "hole_r": rt, "clevis": clevis, "slot": slot, "top_fillet": used, "base_fillet": bf}
+    return FeatureSpec(FeatureKind.OTHER_BLOCK, solid, half, radius, bf, None, params)
+
+
 #: block letters and simple logos drawn as strokes on a unit grid (x, y in [0, 1])
 _GLYPHS: dict[str, list[tuple[tuple[float, float], tuple[float, float]]]] = {
     "E": [((0, 0), (0, 1)), ((0, 1), (0.8, 1)), ((0, 0.5), (0.6, 0.5)), ((0, 0), (0.8, 0))],
@@ -428,4 +479,5 @@ _BUILDERS = {
     FeatureKind.RIB_DRAFTED: _drafted_rib,
     FeatureKind.OTHER_STEPPED: _stepped,
     FeatureKind.OTHER_GLYPH: _glyph,
+    FeatureKind.OTHER_BLOCK: _block,
 }

@@ -162,7 +162,8 @@ def make_part(family: Family | str, seed: int, index: int, labels: Sequence[Labe
 def _build_and_write(worker: "Worker | None", family: Family, seed: int, index: int, want: list[Label] | None,
                      last: bool, out: Path, stem: str) -> dict[str, object]:
     """Build and write one part, moving to the next attempt's draws when the kernel fails or crashes,
-    when the STEP does not re-read to the same faces, or (last part of a preset) when requests did not fit.
+    when the STEP does not re-read to the same faces, when the written labels fail the independent
+    geometric check, or (last part of a preset) when requests did not fit.
 
     Returns:
         {"labels": per-label counts, "missing": labels not placed, "kinds": id -> kind, "attempt": n}.

@@ -73,6 +73,7 @@ class FeatureKind(str, Enum):
     OTHER_RING = "other-ring"  #: low annular flange
     OTHER_STEPPED = "other-stepped"  #: 2-3 low stacked steps
     OTHER_GLYPH = "other-glyph"  #: raised block letter or logo
+    OTHER_BLOCK = "other-block"  #: mounting block with drilled holes, or a clevis block (U-slot, cross bore)
 
 
 KIND_LABEL: dict[FeatureKind, Label] = {
