@@ -26,7 +26,7 @@ from OCP.BRepLProp import BRepLProp_SLProps
 from OCP.BRepTools import BRepTools
 from OCP.GProp import GProp_GProps
 from OCP.IntTools import IntTools_FClass2d
-from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_IN, TopAbs_REVERSED, TopAbs_SOLID
+from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_IN, TopAbs_REVERSED, TopAbs_SHELL, TopAbs_SOLID
 from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.TopoDS import TopoDS_Face
 from OCP.gp import gp_Pnt, gp_Pnt2d, gp_Vec
@@ -59,7 +59,8 @@ class FaceGraph:
             ``[ax, ay, az, px, py, pz, r, s]``: axis direction (sign made canonical), the axis point nearest
             the origin (sphere: centre; torus: centre), radius (cone: semi-angle; torus: major radius),
             ``s`` = +1 convex side outward, -1 inside.
-        solid: (n,) index of the solid each face belongs to (-1: a free face).
+        solid: (n,) index of the solid each face belongs to (-1: a free face); in a part without a solid
+            (a surface model) the index of its shell.
         points: per face, (k, 3) points on its boundary (for extents).
         edges: (m, 2) the two faces of each shared manifold edge (a < b).
         kind: (m,) CONVEX, CONCAVE or SMOOTH.
@@ -224,6 +225,10 @@ def build_face_graph(part: CadPart, smooth_deg: float = 8.0) -> FaceGraph:
     solid_of = np.full(n, -1, dtype=int)
     smap = _ShapeMap()
     TopExp.MapShapes_s(part.shape, TopAbs_SOLID, smap)
+    if smap.Extent() == 0:
+        # a surface model (no solid): each shell is the body its faces belong to, as a solid's would be;
+        # faces outside every shell stay free
+        TopExp.MapShapes_s(part.shape, TopAbs_SHELL, smap)
     for s in range(1, smap.Extent() + 1):
         exp = TopExp_Explorer(smap.FindKey(s), TopAbs_FACE)
         while exp.More():
