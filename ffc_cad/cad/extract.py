@@ -497,8 +497,12 @@ def _blend_links(g: FaceGraph, side: np.ndarray, region: np.ndarray, owners: np.
     rid = np.where(owners, region, -1)
     r_area = np.zeros(max(int(region.max()) + 1, 1))
     np.add.at(r_area, region[region >= 0], g.area[region >= 0])
-    # rank regions by (area, id) so that the minimum rank is the smallest region, lowest id on ties
-    order = np.lexsort((np.arange(len(r_area)), r_area))
+    # rank regions by (not protruding, area, id) so that the minimum rank is the smallest protruding
+    # region, lowest id on ties: a region that sticks out nowhere (the floor of a blind hole in a boss)
+    # owns no blend against one that does, whatever its size
+    r_flat = np.ones(len(r_area), bool)
+    r_flat[region[protruding & (region >= 0)]] = False
+    order = np.lexsort((np.arange(len(r_area)), r_area, r_flat))
     rank = np.empty(len(r_area), int)
     rank[order] = np.arange(len(r_area))
     big = len(r_area) + 1
@@ -508,10 +512,13 @@ def _blend_links(g: FaceGraph, side: np.ndarray, region: np.ndarray, owners: np.
         m = nc & side[x] & (rid[y] >= 0)
         np.minimum.at(own, x[m], rank[rid[y[m]]])
     sm = g.kind == SMOOTH
-    while True:  # tangent chains of blends inherit the owner (each pass moves one blend further)
+    direct = own < big
+    while True:  # tangent chains of blends inherit the owner (each pass moves one blend further); a blend
+        # that touches a region keeps that owner (in a fully blended casting every blend is tangent to
+        # every other: inheriting across them would hand them all to the smallest region of the part)
         before = own.copy()
         for x, y in ((a, b), (b, a)):
-            m = sm & side[x] & side[y] & (own[y] < big)
+            m = sm & side[x] & side[y] & (own[y] < big) & ~direct[x]
             np.minimum.at(own, x[m], own[y[m]])
         if (own == before).all():
             break
@@ -657,10 +664,13 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
         ext = group_extent(g, fs)
         if ext > max_size or g.area[fs].sum() > p.body_area_fraction * solid_area[s]:
             base[fs] = True
-    for s in np.unique(region_solid):  # a solid with no such region: its largest region is the body
+    contacts = _region_contacts(g, region)
+    region_ids = [int(region[fs[0]]) for fs in region_faces]
+    for s in np.unique(region_solid):  # a solid with no such region: the region carrying most others
         cand = np.flatnonzero(region_solid == s)
         if not any(base[region_faces[c][0]] for c in cand):
-            base[region_faces[cand[np.argmax(region_area[cand])]]] = True  # argmax: first on ties
+            best = max(cand, key=lambda c: (len(contacts[region_ids[c]]), region_area[c], -c))
+            base[region_faces[best]] = True
     base |= _on_base_surface(g, base, solid_face & ~base & ~protrudes, tol_mm=0.01)  # CAD precision
 
     # rules 5-6, then peel: a group as big as a good share of its solid (or as wide as it, over several
@@ -668,7 +678,6 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     # touches most others (the shell carries the features; a feature touches little but its base) joins
     # the body and the grouping is redone, until every group is smaller than what it stands on
     solid_ext = {int(s): group_extent(g, np.flatnonzero(g.solid == s)) for s in solid_area}
-    contacts = _region_contacts(g, region)
     while True:
         base_full, kept, rejected = _group(g, base, blend, solid_face, region, region_faces, p, max_size, seam)
         peel = []
