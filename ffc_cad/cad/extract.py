@@ -17,11 +17,16 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
 4. *Body*: the regions holding more than [body_area_fraction] of their solid's area (or wider than
    [max_size_mm], when set), plus faces on the same analytic surface as a body face unless their
    region protrudes (the floor inside a ring is the body split by the ring); a solid without such a
-   region starts from its largest one.
+   region starts from the region that touches most others (the shell that carries the features, not
+   the largest region: a fully blended bracket's hub outweighs each sector of its plate), then the
+   largest. A surface model (no solid) is handled per shell, as a solid would be.
 5. Blends touching a feature's face across a tangent or convex edge are feature blends (feet, holes;
    a curved surface met at a sharp concave edge is what the feature stands on), and so are tangent
    chains of them. A blend between two protrusions belongs to the smaller one (a boss's foot blend on
-   a pad is the boss's) and joins only its owner. All other blends are the body's.
+   a pad is the boss's; a region that sticks out nowhere, such as the floor of a blind hole, owns a
+   blend only when no protruding region touches it) and joins only its owner. A blend touching a
+   region keeps that owner; only blends touching none inherit one along a tangent chain (in a fully
+   blended casting every blend is tangent to another). All other blends are the body's.
 6. *Features*: connected components of the remaining faces, split where two protrusions run into each
    other (concave edges sharper than [sharp_split_deg] between protruding regions; pieces that stick
    out nowhere are merged back). A component is kept when its extent (diameter of its boundary points:
@@ -38,8 +43,8 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
    or tangent or blend faces within [boss_reach_other] radii (the flats that run it into a wall, its
    foot blends), never beyond one of its tops. It is a boss when cored (a hole parallel to the axis)
    or going at least [boss_min_sweep_deg] round the axis, when it has a top (a convex rim or a round)
-   and a foot (a concave edge or a blend), and when it is within the size bounds, smaller than the body
-   left without it and than [body_area_fraction] of its solid. Bosses that share a top merge (a lug
+   and a foot (a concave edge or a blend), and when it is within the size bounds and smaller than the
+   body left without it (not bounded by [body_area_fraction]: the hub of a crank arm holds a third of it). Bosses that share a top merge (a lug
    with two eyes). Coaxiality uses [axis_tol_mm] (CAD precision).
 
 Cost: the graph is built once (a few OCCT evaluations per face and edge); the rules are sparse-graph
@@ -377,7 +382,8 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
     or a round: a tangent edge onto a convex face) and it meets the rest at a concave edge or through a
     blend (it stands on something). A boss whose top is already another boss's (the second eye of a
     lug, a plate round two holes) is merged with it. Like every feature, it must be smaller (in area) than
-    the body left without it and than ``body_area_fraction`` of its solid, its extent within the bounds. Seeds are tried smallest radius first, so that a
+    the body left without it, its extent within the bounds (no ``body_area_fraction`` bound: the axis
+    already tells it from its base, and a crank's hub may hold a third of its solid's area). Seeds are tried smallest radius first, so that a
     boss is found before the large convex skin it may stand on.
     """
     key = g.geometry
@@ -454,8 +460,9 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
             continue
         rest = base & (g.solid == g.solid[s]) & ~inside & ~taken
         area = g.area[fs].sum()
-        if not p.min_size_mm <= group_extent(g, fs) <= max_size or area >= g.area[rest].sum() \
-                or area > p.body_area_fraction * g.area[g.solid == g.solid[s]].sum():
+        # no area-fraction bound here: the axis already tells a boss from its base, and the hub of a
+        # crank or a lever eye may hold a third of its solid's area; it must only be smaller than the rest
+        if not p.min_size_mm <= group_extent(g, fs) <= max_size or area >= g.area[rest].sum():
             continue
         taken[fs] = True
         for j in join:
