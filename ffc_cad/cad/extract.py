@@ -313,6 +313,8 @@ class ExtractParams:
             within this many radii.
         boss_min_sweep_deg: ... and its convex side faces must go at least this far round the axis (a
             boss standing against a wall is still more than half round; a convex fillet is a quarter).
+        rib_max_thickness_ratio: two opposite planar faces are the walls of a rib (rule 3b) when their
+            distance is at most this fraction of the smaller one's extent.
         axis_tol_mm: coaxiality tolerance (CAD precision, not a feature size).
     """
 
@@ -328,6 +330,7 @@ class ExtractParams:
     boss_reach: float = 4.0
     boss_reach_other: float = 3.0
     boss_min_sweep_deg: float = 150.0
+    rib_max_thickness_ratio: float = 0.1
     axis_tol_mm: float = 0.05
 
     def check(self) -> None:
@@ -472,6 +475,82 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
     return [fs for fs in out if len(fs)]
 
 
+def _thin_walls(g: FaceGraph, cand: np.ndarray, blend: np.ndarray, p: "ExtractParams") -> np.ndarray:
+    """(n,) faces of ribs found as thin walls (rule 3b), 0 where none; each rib has its own number >= 1.
+
+    A rib is a wall between two opposite planar faces (antiparallel outward normals, the material between
+    them) whose distance ``t`` is at most [rib_max_thickness_ratio] of the smaller face's extent and whose
+    outlines overlap across the wall. It stands on something: each of the two faces meets another face
+    at a concave edge or through a blend (a housing wall meets the floor so on its inner face only; its
+    outer face turns round a convex corner). The rib is the two faces and every face connected to them
+    whose boundary lies within the slab between their planes (the top, its rounds, the end); it must be
+    narrower than [body_extent_fraction] of its solid, so that a plate or a flange (a slab as wide as
+    its part) is never one.
+    """
+    n, e = g.n_faces, g.edges
+    out = np.zeros(n, int)
+    if not len(e):
+        return out
+    P = np.flatnonzero(cand & ~np.isnan(g.plane[:, 0]))
+    if len(P) < 2:
+        return out
+    a, b = e[:, 0], e[:, 1]
+    # a face "stands on" something: a concave edge or a blend neighbour
+    foot = np.zeros(n, bool)
+    for x, y in ((a, b), (b, a)):
+        foot[x[(g.kind == CONCAVE) | blend[y]]] = True
+    nbr: list[list[int]] = [[] for _ in range(n)]
+    for x, y in e.tolist():
+        nbr[x].append(y)
+        nbr[y].append(x)
+    ext = np.array([group_extent(g, [i]) for i in range(n)])
+    solid_ext: dict[int, float] = {}
+    N, D = g.plane[P, :3], g.plane[P, 3]
+    anti = (N @ N.T) < -1 + 1e-6
+    t = D[:, None] + D[None, :]  # n_i . x = d_i and -n_i . x = d_j: distance d_i + d_j, > 0 with material between
+    small = np.minimum(ext[P][:, None], ext[P][None, :])
+    same = g.solid[P][:, None] == g.solid[P][None, :]
+    ok = anti & same & (t > p.axis_tol_mm) & (t <= p.rib_max_thickness_ratio * small) & foot[P][:, None] & foot[P][None, :]
+    ok = np.triu(ok, 1)
+    taken = np.zeros(n, bool)
+    rib = 0
+    for ii, jj in zip(*np.nonzero(ok)):
+        i, j = P[ii], P[jj]
+        if taken[i] or taken[j]:
+            continue
+        nrm, lo, hi = g.plane[i, :3], g.plane[i, 3] - t[ii, jj], g.plane[i, 3]
+        # the outlines must overlap across the wall: in the plane, the two faces' boxes intersect
+        ref = np.cross(nrm, [1.0, 0.0, 0.0]) if abs(nrm[0]) < 0.9 else np.cross(nrm, [0.0, 1.0, 0.0])
+        ref /= np.linalg.norm(ref)
+        basis = np.stack([ref, np.cross(nrm, ref)])
+        bi, bj = g.points[i] @ basis.T, g.points[j] @ basis.T
+        inter = np.clip(np.minimum(bi.max(0), bj.max(0)) - np.maximum(bi.min(0), bj.min(0)), 0, None).prod()
+        box = min(np.ptp(bi, axis=0).prod(), np.ptp(bj, axis=0).prod())
+        if box <= 0 or inter < 0.5 * box:
+            continue
+        tol = p.axis_tol_mm
+        group, stack = {int(i), int(j)}, [int(i), int(j)]
+        while stack:
+            f = stack.pop()
+            for o in nbr[f]:
+                if o in group or taken[o] or not cand[o] or not len(g.points[o]):
+                    continue
+                h = g.points[o] @ nrm
+                if h.min() >= lo - tol and h.max() <= hi + tol:
+                    group.add(o)
+                    stack.append(o)
+        fs = np.array(sorted(group))
+        s = int(g.solid[i])
+        if s not in solid_ext:
+            solid_ext[s] = group_extent(g, np.flatnonzero(g.solid == s))
+        if group_extent(g, fs) > p.body_extent_fraction * solid_ext[s]:
+            continue
+        rib += 1
+        out[fs] = rib
+        taken[fs] = True
+    return out
+
+
 def _sweep_deg(points: np.ndarray, axis: np.ndarray, origin: np.ndarray) -> float:
     """How far round the axis ``points`` (k, 3) go, degrees (360 minus the largest empty gap)."""
     r = points - origin
@@ -488,7 +567,7 @@ def _sweep_deg(points: np.ndarray, axis: np.ndarray, origin: np.ndarray) -> floa
 
 
 def _blend_links(g: FaceGraph, side: np.ndarray, region: np.ndarray, owners: np.ndarray,
-                 protruding: np.ndarray) -> np.ndarray:
+                 protruding: np.ndarray, wall: np.ndarray | None = None) -> np.ndarray:
     """(m,) edges that may join faces into one feature, given the feature-side blends ``side``.
 
     A blend between two protruding regions (the fillet at the foot of a boss standing on a pad, a web or
@@ -509,7 +588,11 @@ def _blend_links(g: FaceGraph, side: np.ndarray, region: np.ndarray, owners: np.
     # owns no blend against one that does, whatever its size
     r_flat = np.ones(len(r_area), bool)
     r_flat[region[protruding & (region >= 0)]] = False
-    order = np.lexsort((np.arange(len(r_area)), r_area, r_flat))
+    # ... and a thin wall (rule 3b) before any other: the fillets along a rib's foot are the rib's
+    r_wall = np.zeros(len(r_area), bool)
+    if wall is not None:
+        r_wall[region[(wall > 0) & (region >= 0)]] = True
+    order = np.lexsort((np.arange(len(r_area)), r_area, ~r_wall, r_flat))
     rank = np.empty(len(r_area), int)
     rank[order] = np.arange(len(r_area))
     big = len(r_area) + 1
@@ -556,8 +639,8 @@ def _region_contacts(g: FaceGraph, region: np.ndarray) -> dict[int, set[int]]:
 
 
 def _group(g: FaceGraph, base0: np.ndarray, blend: np.ndarray, solid_face: np.ndarray, region: np.ndarray,
-           region_faces: list[np.ndarray], p: ExtractParams, max_size: float, seam: np.ndarray
-           ) -> tuple[np.ndarray, list[np.ndarray], list[tuple[tuple[int, ...], float, str]]]:
+           region_faces: list[np.ndarray], p: ExtractParams, max_size: float, seam: np.ndarray,
+           wall: np.ndarray | None = None) -> tuple[np.ndarray, list[np.ndarray], list[tuple[tuple[int, ...], float, str]]]:
     """Rules 5-6 for a given body: blends to their owners, feature components, the size/stick-out tests.
 
     ``seam``: (m,) edges between two faces of one plane; they never join two faces into one feature.
@@ -597,7 +680,7 @@ def _group(g: FaceGraph, base0: np.ndarray, blend: np.ndarray, solid_face: np.nd
     for fs in region_faces:
         if not base[fs[0]] and _sticks_out(g, fs, p.blend_min_curvature, blend, ratio=p.saddle_convex_ratio):
             protruding[fs] = True
-    link = _blend_links(g, side, region, feature_side & ~blend & ~base, protruding) & ~seam
+    link = _blend_links(g, side, region, feature_side & ~blend & ~base, protruding, wall) & ~seam
     comp = _split_touching(g, feature_side & ~base, region, protruding, blend, p, link)
     groups = [np.flatnonzero(comp == c) for c in dict.fromkeys(comp.tolist()) if c >= 0]
     rejected: list[tuple[tuple[int, ...], float, str]] = []
@@ -650,6 +733,9 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     a_, b_ = g.edges[:, 0], g.edges[:, 1]
     seam = (g.kind == SMOOTH) & ~np.isnan(g.plane[a_, 0]) & ~np.isnan(g.plane[b_, 0]) \
         & (np.abs(g.plane[a_] - g.plane[b_]).max(axis=1) < 1e-6 * (1 + np.abs(g.plane[a_, 3])))
+    # rule 3b: thin walls (ribs) are cut out of the region they are welded into by tangent rounds
+    wall = _thin_walls(g, solid_face, blend, p)
+    seam |= (wall[a_] != wall[b_]) & ~blend[a_] & ~blend[b_]
     sharp_or_smooth = g.edges[(g.kind != CONCAVE) & ~seam] if len(g.edges) else g.edges
     region = _components(n, sharp_or_smooth, solid_face)
     convex_e = g.kind == CONVEX
@@ -686,7 +772,7 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     # the body and the grouping is redone, until every group is smaller than what it stands on
     solid_ext = {int(s): group_extent(g, np.flatnonzero(g.solid == s)) for s in solid_area}
     while True:
-        base_full, kept, rejected = _group(g, base, blend, solid_face, region, region_faces, p, max_size, seam)
+        base_full, kept, rejected = _group(g, base, blend, solid_face, region, region_faces, p, max_size, seam, wall)
         peel = []
         for fs in kept:
             s = int(g.solid[fs[0]])
