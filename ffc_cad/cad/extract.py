@@ -14,6 +14,15 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
 3. *Regions*: connected components of the other faces over convex and tangent edges, except a seam
    between two faces of one plane (a lug fused flush with a wall keeps that seam). A protrusion meets
    its base along a concave loop, so it never shares a region with it.
+   3b. *Thin walls*: in a fully blended casting a rib's top rounds run tangentially into the flange or
+   the boss it ends against, so the rib would share their region. Two opposite planar faces (outward
+   normals antiparallel, the material between them) closer than [rib_max_thickness_ratio] of the
+   smaller one's extent, whose outlines overlap across the wall and which both stand on one floor (a
+   face, or one analytic surface split by the rib, met at a concave edge or through a foot blend from
+   each wall; a housing wall meets its floor from the inside only), are the walls of a rib. The rib is
+   them and the faces connected to them that lie within the slab between their planes (top, rounds,
+   end); narrower than [body_extent_fraction] of its solid (a plate or a flange is a slab as wide as its
+   part). It is cut out of its region and owns the blends along its foot before any other region.
 4. *Body*: the regions holding more than [body_area_fraction] of their solid's area (or wider than
    [max_size_mm], when set), plus faces on the same analytic surface as a body face unless their
    region protrudes (the floor inside a ring is the body split by the ring); a solid without such a
@@ -475,6 +484,25 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
     return [fs for fs in out if len(fs)]
 
 
+def _floor_keys(g: FaceGraph, face: int, group: set[int], blend: np.ndarray, nbr: list[list[int]]) -> set:
+    """What ``face`` stands on: faces outside ``group`` met at a concave edge or through a blend, each as
+    its analytic surface (so that the pieces of one split floor compare equal) or its index."""
+    kind = {}
+    for (x, y), k in zip(g.edges.tolist(), g.kind.tolist()):
+        if face in (x, y):
+            kind[y if x == face else x] = k
+    out: set = set()
+    for o, k in kind.items():
+        hits = [o] if (k == CONCAVE and not blend[o]) else ([q for q in nbr[o] if q != face and not blend[q]]
+                                                            if blend[o] else [])
+        for q in hits:
+            if q in group:
+                continue
+            key = g.geometry[q]
+            out.add((g.surface[q], *np.round(key, 3).tolist()) if not np.isnan(key[0]) else ("face", q))
+    return out
+
+
 def _thin_walls(g: FaceGraph, cand: np.ndarray, blend: np.ndarray, p: "ExtractParams") -> np.ndarray:
     """(n,) faces of ribs found as thin walls (rule 3b), 0 where none; each rib has its own number >= 1.
 
@@ -540,6 +568,12 @@ def _thin_walls(g: FaceGraph, cand: np.ndarray, blend: np.ndarray, p: "ExtractPa
                     group.add(o)
                     stack.append(o)
         fs = np.array(sorted(group))
+        # both walls stand on one floor: a face (or faces of one analytic surface, the floor being split
+        # by the rib) met at a concave edge or through a foot blend from each wall; a housing wall meets
+        # the floor from its inner face only
+        floors = [_floor_keys(g, w, group, blend, nbr) for w in (int(i), int(j))]
+        if not floors[0] & floors[1]:
+            continue
         s = int(g.solid[i])
         if s not in solid_ext:
             solid_ext[s] = group_extent(g, np.flatnonzero(g.solid == s))
