@@ -194,6 +194,30 @@ def _on_base_surface(graph: FaceGraph, base: np.ndarray, cand: np.ndarray, tol_m
     return out
 
 
+def _split_surfaces(graph: FaceGraph, region: np.ndarray, cand: np.ndarray, tol_mm: float) -> list[list[int]]:
+    """Sets of two or more regions (of ``cand`` faces) with faces on one analytic surface (same side,
+    same solid), as region numbers."""
+    key = graph.geometry
+    idx = np.flatnonzero(cand & ~np.isnan(key[:, 0]) & (region >= 0))
+    if len(idx) < 2:
+        return []
+    kind = np.array([graph.surface[i] for i in idx])
+    tol = np.array([1e-4, 1e-4, 1e-4, tol_mm, tol_mm, tol_mm, tol_mm, 0.5])
+    same = (kind[:, None] == kind[None, :]) & (graph.solid[idx][:, None] == graph.solid[idx][None, :])
+    same &= (np.abs(key[idx][:, None, :] - key[idx][None, :, :]) < tol).all(axis=2)
+    ra, rb = np.nonzero(np.triu(same, 1))
+    ra, rb = region[idx[ra]], region[idx[rb]]
+    m = ra != rb
+    if not m.any():
+        return []
+    ids = np.unique(np.concatenate([ra[m], rb[m]]))
+    pos = {int(r): k for k, r in enumerate(ids)}
+    adj = coo_matrix((np.ones(int(m.sum())), ([pos[int(r)] for r in ra[m]], [pos[int(r)] for r in rb[m]])),
+                     shape=(len(ids), len(ids)))
+    _, lab = connected_components(adj, directed=False)
+    return [[int(r) for r in ids[lab == c]] for c in range(lab.max() + 1)]
+
+
 def _sticks_out(graph: FaceGraph, faces: np.ndarray, min_curv: float, blend: np.ndarray,
                 strict: bool = False, ratio: float = SADDLE_CONVEX_RATIO) -> bool:
     """Whether a face group protrudes: a convex edge between two of its non-blend faces, or a convex face
@@ -805,6 +829,14 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
         if not any(base[region_faces[c][0]] for c in cand):
             best = max(cand, key=lambda c: (len(contacts[region_ids[c]]), region_area[c], -c))
             base[region_faces[best]] = True
+    # a surface cut apart by a rib standing across it (a funnel between its webs): regions on one
+    # analytic surface with no convex edge of their own that both touch one thin wall are the body
+    ribs = set(np.unique(region[(wall > 0) & (region >= 0)]).tolist())
+    for regs in _split_surfaces(g, region, solid_face & ~protrudes, tol_mm=0.01):
+        for k, r in enumerate(regs):
+            split = [q for q in regs[k + 1:] if contacts[r] & contacts[q] & ribs]
+            if split:
+                base[np.isin(region, [r] + split)] = True
     base |= _on_base_surface(g, base, solid_face & ~base & ~protrudes, tol_mm=0.01)  # CAD precision
 
     # rules 5-6, then peel: a group as big as a good share of its solid (or as wide as it, over several
