@@ -53,8 +53,9 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
    or tangent or blend faces within [boss_reach_other] radii (the flats that run it into a wall, its
    foot blends), never beyond one of its tops. It is a boss when cored (a hole parallel to the axis)
    or going at least [boss_min_sweep_deg] round the axis, when it has a top (a convex rim or a round)
-   and a foot (a concave edge or a blend), and when it is within the size bounds and smaller than the
-   body left without it (not bounded by [body_area_fraction]: the hub of a crank arm holds a third of it). Bosses that share a top merge (a lug
+   and a foot (a concave edge or a blend), and when it is within the size bounds, smaller than the
+   body left without it (not bounded by [body_area_fraction]: the hub of a crank arm holds a third of it)
+   and narrower than [body_extent_fraction] of its solid (a funnel is a skin of revolution, not a boss). Bosses that share a top merge (a lug
    with two eyes). Coaxiality uses [axis_tol_mm] (CAD precision).
 
 Cost: the graph is built once (a few OCCT evaluations per face and edge); the rules are sparse-graph
@@ -433,6 +434,7 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         nbr[a].append((b, k))
         nbr[b].append((a, k))
     taken = ~free
+    s_ext: dict[int, float] = {}
     owner = np.full(g.n_faces, -1)  # which accepted boss holds a face
     out: list[np.ndarray] = []
     seeds = [i for i in range(g.n_faces) if free[i] and g.surface[i] in ("cylinder", "cone")
@@ -502,7 +504,12 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         area = g.area[fs].sum()
         # no area-fraction bound here: the axis already tells a boss from its base, and the hub of a
         # crank or a lever eye may hold a third of its solid's area; it must only be smaller than the rest
-        if not p.min_size_mm <= group_extent(g, fs) <= max_size or area >= g.area[rest].sum():
+        ext = group_extent(g, fs)
+        if s_ext.get(int(g.solid[s])) is None:
+            s_ext[int(g.solid[s])] = group_extent(g, np.flatnonzero(g.solid == g.solid[s]))
+        # ... and narrower than its solid: a skin of revolution as wide as the part (a funnel) is the body
+        if not p.min_size_mm <= ext <= max_size or area >= g.area[rest].sum() \
+                or ext > p.body_extent_fraction * s_ext[int(g.solid[s])]:
             continue
         taken[fs] = True
         for j in join:
