@@ -39,8 +39,8 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
 6. *Features*: connected components of the remaining faces, split where two protrusions run into each
    other (concave edges sharper than [sharp_split_deg] between protruding regions; pieces that stick
    out nowhere are merged back). A component is kept when its extent (diameter of its boundary points:
-   orientation-free) lies in [min_size_mm, max_size_mm] (the lower bound at most [min_size_fraction]
-   of the part's extent: a part whose unit was lost), when it sticks out (a convex edge, or a
+   orientation-free) lies in [min_size_mm, max_size_mm] (the lower bound scaled by the part's extent
+   over [small_part_mm] on a smaller part: a file whose unit was lost), when it sticks out (a convex edge, or a
    convex face: a saddle counts when its convex curvature is [saddle_convex_ratio] of its concave
    one; a pocket floor or a blind hole has neither) and when it is smaller than the body. *Peeling*:
    a component of several regions that holds more than [body_area_fraction] of its solid's area or
@@ -328,8 +328,8 @@ class ExtractParams:
 
     Attributes:
         min_size_mm: smallest feature extent kept (smaller groups are chamfer slivers and the like).
-        min_size_fraction: ... but at most this fraction of the part's extent, for a part far smaller
-            than the CAD scale ``min_size_mm`` is set for (a file whose unit was lost).
+        small_part_mm: on a part narrower than this (mm), ``min_size_mm`` shrinks in proportion to the
+            part's extent: a part far below the CAD scale the bound is set for (a file whose unit was lost).
         max_size_mm: largest feature extent kept, mm; wider regions are base body. None (default): no
             absolute bound (a casting's boss may be 200 mm tall); ``body_area_fraction`` decides.
         body_area_fraction: a region holding more than this fraction of its solid's area is body.
@@ -356,7 +356,7 @@ class ExtractParams:
     """
 
     min_size_mm: float = 3.0
-    min_size_fraction: float = 0.05
+    small_part_mm: float = 60.0
     max_size_mm: float | None = None
     body_area_fraction: float = 0.3
     body_extent_fraction: float = 0.8
@@ -795,7 +795,9 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     n = g.n_faces
     # the smallest feature scales down with a part smaller than the CAD scale it was set for (a file
     # whose unit was lost: a 5 mm link rod)
-    p = replace(p, min_size_mm=min(p.min_size_mm, p.min_size_fraction * group_extent(g, np.flatnonzero(g.solid >= 0))))
+    part_ext = group_extent(g, np.flatnonzero(g.solid >= 0))
+    if 0 < part_ext < p.small_part_mm:
+        p = replace(p, min_size_mm=p.min_size_mm * part_ext / p.small_part_mm)
     fext = face_extents(g)
     in_solid = g.solid >= 0  # free faces (construction surfaces, PMI) are never features
     blend = _blend_faces(g, p.blend_min_curvature, fext, p.blend_min_turn_deg, p.saddle_convex_ratio) & in_solid
