@@ -1,0 +1,115 @@
+"""Extraction rules for real castings (issue 10): surface models, thin-wall ribs welded in by rounds,
+parts far below the CAD scale."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import build123d as bd
+import numpy as np
+import pytest
+
+from ffc_cad.cad.adjacency import build_face_graph
+from ffc_cad.cad.extract import ExtractParams, _blend_faces, _thin_walls, extract_features, extract_with_detail, face_extents
+from ffc_cad.cad.reader import CadPart, face_table, load_part
+from ffc_cad.featuremap import load_feature_map
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+from extraction import match_features  # noqa: E402 - the benchmark's own matching rule
+
+_MIN = (bd.Align.CENTER, bd.Align.CENTER, bd.Align.MIN)
+DEVSET = Path(__file__).resolve().parents[1] / "benchmarks" / "realparts"
+
+
+def _walls(part: CadPart) -> np.ndarray:
+    g = build_face_graph(part)
+    p = ExtractParams()
+    blend = _blend_faces(g, p.blend_min_curvature, face_extents(g), p.blend_min_turn_deg, p.saddle_convex_ratio)
+    return _thin_walls(g, (g.solid >= 0) & ~blend, blend, p)
+
+
+def _plate_with_boss() -> bd.Part:
+    plate = bd.Pos(0, 0, -8) * bd.Box(120, 80, 8, align=_MIN)
+    part = plate + bd.Pos(20, 0, 0) * bd.Cylinder(10, 18, align=_MIN)
+    part = part.fillet(2.0, [e for e in part.edges() if abs(e.center().Z) < 1e-6 and e.geom_type == bd.GeomType.CIRCLE])
+    return part - bd.Pos(20, 0, 0) * bd.Cylinder(4, 100)
+
+
+def _boss_faces(part: CadPart) -> set[int]:
+    return {int(r["name"][4:]) for r in face_table(part)
+            if math.dist(r["centre_mm"][:2], (20.0, 0.0)) < 12.5 and r["centre_mm"][2] > -7.9}
+
+
+def test_surface_model_gets_its_boss(tmp_path: Path) -> None:
+    # the same part as an open shell (its underside missing): the sewn shell is the body its faces
+    # belong to, so the boss is found as on the solid
+    from OCP.BRep import BRep_Builder
+    from OCP.STEPControl import STEPControl_AsIs, STEPControl_Writer
+    from OCP.TopoDS import TopoDS_Shell
+
+    solid = _plate_with_boss()
+    builder, shell = BRep_Builder(), TopoDS_Shell()
+    builder.MakeShell(shell)
+    for f in solid.faces():
+        if not (f.geom_type == bd.GeomType.PLANE and abs(f.center().Z + 8) < 1e-6):
+            builder.Add(shell, f.wrapped)
+    writer = STEPControl_Writer()
+    writer.Transfer(shell, STEPControl_AsIs)
+    writer.Write(str(tmp_path / "open.step"))
+    part = load_part(tmp_path / "open.step")
+    assert part.surface_model and part.n_solids == 0
+    assert [tuple(sorted(f.faces)) for f in extract_features(part)] == [tuple(sorted(_boss_faces(part)))]
+
+
+def test_tiny_part_gives_the_same_features() -> None:
+    # a part whose unit was lost (1/40 of its size: 3 mm across) keeps its features: the smallest
+    # feature extent scales with a part narrower than small_part_mm
+    big = CadPart.from_shape(_plate_with_boss().wrapped)
+    tiny = CadPart.from_shape(_plate_with_boss().scale(1 / 40).wrapped)
+    want = [tuple(sorted(_boss_faces(big)))]
+    assert [tuple(sorted(f.faces)) for f in extract_features(big)] == want
+    assert [tuple(sorted(f.faces)) for f in extract_features(tiny)] == want
+    assert extract_features(tiny, small_part_mm=1.0) == []  # the plain 3 mm floor drops it
+
+
+def test_thin_walls_are_ribs_but_housing_walls_are_not() -> None:
+    plate = bd.Pos(0, 0, -8) * bd.Box(160, 100, 8, align=_MIN)
+    rib = bd.Pos(0, 0, 0) * bd.Box(100, 4, 20, align=_MIN)
+    part = plate + rib
+    part = part.fillet(1.5, [e for e in part.edges() if abs(e.center().Z) < 1e-6 and abs(e.center().Y) < 3])
+    cad = CadPart.from_shape(part.wrapped)
+    walls = _walls(cad)
+    assert walls.max() == 1
+    faces = {i + 1 for i in np.flatnonzero(walls)}
+    sides = {int(r["name"][4:]) for r in face_table(cad) if r["surface"] == "plane" and abs(abs(r["centre_mm"][1]) - 2) < 1e-6}
+    assert len(sides) == 2 and sides <= faces  # both walls, and the top and ends between them
+    box = bd.Box(100, 80, 40, align=_MIN) - bd.Pos(0, 0, 3) * bd.Box(94, 74, 40, align=_MIN)
+    assert _walls(CadPart.from_shape(box.wrapped)).max() == 0  # a housing wall stands on its floor inside only
+
+
+def test_webs_of_a_fully_blended_cover_are_found() -> None:
+    # OCCT's Top.brep (in the repository): the four webs run tangentially into the flange and the spout,
+    # so only the thin-wall rule cuts them out; the funnel between them is body, not a feature
+    fm = DEVSET / "OCCT__occ_Top.features.json"
+    fmap = load_feature_map(fm)
+    part = load_part(fmap.part_path())
+    det = extract_with_detail(part)
+    ribs = [f for f in fmap.features if f.label == "rib"]
+    hit, _ = match_features(ribs, det.features)
+    assert len(ribs) == 4 and all(hit)
+    cone = [i for i, s in enumerate(det.graph.surface) if s == "cone" and det.graph.area[i] > 800]
+    assert len(cone) >= 4 and det.base[cone].all()
+
+
+@pytest.mark.parametrize("name", ["OCCT__iges_bearing"])
+def test_surface_model_bracket_gets_its_ribs_and_bosses(name: str) -> None:
+    # an IGES surface model (sewn, 25 free edges): fully blended, every edge tangent
+    fmap = load_feature_map(DEVSET / f"{name}.features.json")
+    part = load_part(fmap.part_path())
+    assert part.surface_model
+    found = extract_features(part)
+    hit, _ = match_features(fmap.features, found)
+    by_label = {lab: [h for f, h in zip(fmap.features, hit) if f.label == lab] for lab in ("rib", "boss")}
+    assert all(by_label["rib"]) and sum(by_label["boss"]) >= 3
