@@ -410,7 +410,7 @@ def _coaxial(graph: FaceGraph, cand: np.ndarray, axis: np.ndarray, origin: np.nd
 
 
 def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractParams,
-                  base: np.ndarray) -> list[np.ndarray]:
+                  base: np.ndarray, held: np.ndarray | None = None) -> list[np.ndarray]:
     """Rule 7: bosses found from their axis among faces the region rules left in the body.
 
     A seed is a convex (outward) cylinder or cone face. The boss is grown from it over shared edges: a
@@ -426,6 +426,10 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
     the body left without it, its extent within the bounds (no ``body_area_fraction`` bound: the axis
     already tells it from its base, and a crank's hub may hold a third of its solid's area). Seeds are tried smallest radius first, so that a
     boss is found before the large convex skin it may stand on.
+
+    ``held``: (n,) faces of features the region rules found; a blend of revolution on the boss's axis
+    among them (its foot fillet, taken by the rib that runs into it) is the boss's: the caller takes it
+    out of that feature.
     """
     key = g.geometry
     e, kind = g.edges, g.kind
@@ -450,6 +454,9 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
             continue
         reach = p.boss_reach * r_out
         coax = _coaxial(g, free, axis, origin, p.axis_tol_mm)  # taken faces stay out of the growth below
+        # ... except the blends of revolution on this axis that a region feature holds (foot fillets)
+        claim = _coaxial(g, held, axis, origin, p.axis_tol_mm) & blend & np.isnan(g.plane[:, 0]) & (owner < 0) \
+            if held is not None else np.zeros(g.n_faces, bool)
         # a plane normal to the axis is the boss's only as its top (the side lies below it: a plane the
         # side rises above is the base the boss stands on) or inside its footprint (a hole's floor)
         planes = np.flatnonzero(coax & ~np.isnan(g.plane[:, 0]))
@@ -462,6 +469,17 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
             cap_only[planes[cap & ~inner]] = True
         revolving = coax & np.isnan(g.plane[:, 0])
         group, stack = {s}, [s]
+        # the boss's surfaces of revolution on its axis, within reach and beside its side along the axis,
+        # belong to it even where a face it is flush with (a flange top running over a corner boss) cuts
+        # them apart round the axis; one further along the axis (the other cheek of a clevis) does not
+        h_seed = g.points[s] @ axis
+        for o in np.flatnonzero(revolving & ~taken):
+            if o == s or not len(g.points[o]) or _axis_distance(g.points[o], axis, origin).max() > reach:
+                continue
+            h = g.points[o] @ axis
+            if min(h.max(), h_seed.max()) - max(h.min(), h_seed.min()) > p.axis_tol_mm:
+                group.add(int(o))
+                stack.append(int(o))
         caps: list[int] = []  # the boss lies below each of its tops: nothing beyond one joins
         join: set[int] = set()  # earlier bosses whose top this one shares (two eyes of one lug)
         while stack:
@@ -469,7 +487,7 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
             for o, k in nbr[f]:
                 if owner[o] >= 0 and cap_only[o] and revolving[f]:
                     join.add(int(owner[o]))
-                if o in group or taken[o] or not len(g.points[o]):
+                if o in group or (taken[o] and not claim[o]) or not len(g.points[o]):
                     continue
                 far = _axis_distance(g.points[o], axis, origin).max()
                 if far > reach:
@@ -491,6 +509,7 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         # centred off its screw hole)
         holes = np.isin(np.array(g.surface)[fs], ("cylinder", "cone")) & (key[fs, 7] < 0)
         cored = bool(holes.any() and (np.abs(key[fs[holes], :3] @ axis) > 1 - 1e-4).any())
+        coax = coax | claim
         if not cored and _sweep_deg(np.vstack([g.points[i] for i in sides]), axis, origin) < p.boss_min_sweep_deg:
             continue
         inside = np.zeros(g.n_faces, bool)
@@ -874,7 +893,11 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     free = in_solid.copy()
     for fs in kept:
         free[fs] = False
-    for fs in _axial_bosses(g, free, blend, p, base):
+    bosses = _axial_bosses(g, free, blend, p, base, held=in_solid & ~free)
+    if bosses:  # foot fillets a boss claimed leave the feature that held them
+        claimed = np.concatenate(bosses)
+        kept = [k for k in (np.setdiff1d(fs, claimed) for fs in kept) if len(k)]
+    for fs in bosses:
         kept.append(fs)
         base[fs] = False
     kept.sort(key=lambda fs: int(fs[0]))  # numbered by smallest face
