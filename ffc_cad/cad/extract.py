@@ -517,7 +517,12 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         foot = (inside[e[:, 0]] ^ inside[e[:, 1]]) & (kind == CONCAVE)
         # a top: a sharp convex rim, or a rounded one (a fully filleted forging has no sharp edge)
         top = _sticks_out(g, fs, p.blend_min_curvature, blend, strict=True, ratio=p.saddle_convex_ratio)
-        if not top or not (foot.any() or blend[fs].any()):
+        # a foot: a concave edge out of it, or a concave fillet that is not its own bore (a plate's
+        # rounded corner round a screw hole has the hole and its rim rounds, and stands on nothing)
+        bore = np.zeros(g.n_faces, bool)
+        bore[fs[holes]] = coax[fs[holes]]
+        fillet = blend & ~bore & (-g.curvature[:, 0] > np.abs(g.curvature[:, 1]))
+        if not top or not (foot.any() or fillet[fs].any()):
             continue
         rest = base & (g.solid == g.solid[s]) & ~inside & ~taken
         area = g.area[fs].sum()
