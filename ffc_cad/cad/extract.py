@@ -49,11 +49,15 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
 7. *Axial bosses*, among the faces left in the body (bosses against walls, at the junction of walls,
    merged into a shell's skin, the eyes of forged levers): a convex cylinder or cone face seeds a boss,
    smallest radius first; it grows over faces within [boss_reach] radii of its axis that are on the
-   axis (split sides, rounds, bores, tops normal to the axis that the side lies below, hole floors),
+   axis (split sides, rounds, bores, tops normal to the axis that the side lies below, hole floors; its
+   surfaces of revolution beside it along the axis even where a flush flange top cuts them apart; the
+   coaxial foot fillets a rib running into it holds),
    or tangent or blend faces within [boss_reach_other] radii (the flats that run it into a wall, its
-   foot blends), never beyond one of its tops. It is a boss when cored (a hole parallel to the axis)
+   foot blends), never beyond one of its tops. It is a boss when cored (a hole parallel to the axis
+   going at least [boss_min_sweep_deg] round it, not the quarter skin of a shell's rounded corner)
    or going at least [boss_min_sweep_deg] round the axis, when it has a top (a convex rim or a round)
-   and a foot (a concave edge or a blend), and when it is within the size bounds, smaller than the
+   and a foot (a concave edge out, or a concave fillet that is not its bore nor a hole's rim round: a
+   plate's rounded corner round a screw hole stands on nothing), and when it is within the size bounds, smaller than the
    body left without it (not bounded by [body_area_fraction]: the hub of a crank arm holds a third of it)
    and narrower than [body_extent_fraction] of its solid (a funnel is a skin of revolution, not a boss). Bosses that share a top merge (a lug
    with two eyes). Coaxiality uses [axis_tol_mm] (CAD precision).
@@ -508,7 +512,15 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         # cored: a bore or hole parallel to the axis (not always on it: the round of a corner boss is
         # centred off its screw hole)
         holes = np.isin(np.array(g.surface)[fs], ("cylinder", "cone")) & (key[fs, 7] < 0)
-        cored = bool(holes.any() and (np.abs(key[fs[holes], :3] @ axis) > 1 - 1e-4).any())
+        par = fs[holes][np.abs(key[fs[holes], :3] @ axis) > 1 - 1e-4]
+        # ... that goes round, its pieces on one axis together (the inner skin of a moulded shell's
+        # rounded corner is a quarter)
+        cored = False
+        for i in par:
+            same = par[_axis_distance(np.nan_to_num(key[par, 3:6]), key[i, :3], key[i, 3:6]) < p.axis_tol_mm]
+            if _sweep_deg(np.vstack([g.points[j] for j in same]), key[i, :3], key[i, 3:6]) >= p.boss_min_sweep_deg:
+                cored = True
+                break
         coax = coax | claim
         if not cored and _sweep_deg(np.vstack([g.points[i] for i in sides]), axis, origin) < p.boss_min_sweep_deg:
             continue
