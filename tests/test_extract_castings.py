@@ -99,7 +99,8 @@ def test_webs_of_a_fully_blended_cover_are_found() -> None:
     ribs = [f for f in fmap.features if f.label == "rib"]
     hit, _ = match_features(ribs, det.features)
     assert len(ribs) == 4 and all(hit)
-    cone = [i for i, s in enumerate(det.graph.surface) if s == "cone" and det.graph.area[i] > 800]
+    cone = [i for i, s in enumerate(det.graph.surface) if s == "cone" and det.graph.area[i] > 800
+            and det.graph.geometry[i, 7] > 0]  # the funnel's outer skin, between the webs
     assert len(cone) >= 4 and det.base[cone].all()
 
 

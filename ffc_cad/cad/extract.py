@@ -491,7 +491,7 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
             for o, k in nbr[f]:
                 if owner[o] >= 0 and cap_only[o] and revolving[f]:
                     join.add(int(owner[o]))
-                if o in group or (taken[o] and not claim[o]) or not len(g.points[o]):
+                if o in group or (taken[o] and not (claim[o] and k == SMOOTH)) or not len(g.points[o]):
                     continue
                 far = _axis_distance(g.points[o], axis, origin).max()
                 if far > reach:
