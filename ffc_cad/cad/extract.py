@@ -40,9 +40,10 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
    other (concave edges sharper than [sharp_split_deg] between protruding regions; pieces that stick
    out nowhere are merged back). A component is kept when its extent (diameter of its boundary points:
    orientation-free) lies in [min_size_mm, max_size_mm] (the lower bound scaled by the part's extent
-   over [small_part_mm] on a smaller part: a file whose unit was lost), when it sticks out (a convex edge, or a
-   convex face: a saddle counts when its convex curvature is [saddle_convex_ratio] of its concave
-   one; a pocket floor or a blind hole has neither) and when it is smaller than the body. *Peeling*:
+   over [small_part_mm] on a smaller part: a file whose unit was lost), when it sticks out (a convex
+   edge, or a convex face: a saddle counts when its convex curvature is [saddle_convex_ratio] of its
+   concave one; a pocket floor or a blind hole has neither) and when it is smaller than the body.
+   *Peeling*:
    a component of several regions that holds more than [body_area_fraction] of its solid's area or
    spans more than [body_extent_fraction] of its extent is the body of a shell cut into regions by
    concave edges: the region touching most others joins the body and rules 5-6 are redone.
@@ -50,17 +51,18 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
    merged into a shell's skin, the eyes of forged levers): a convex cylinder or cone face seeds a boss,
    smallest radius first; it grows over faces within [boss_reach] radii of its axis that are on the
    axis (split sides, rounds, bores, tops normal to the axis that the side lies below, hole floors; its
-   surfaces of revolution beside it along the axis even where a flush flange top cuts them apart; the
-   coaxial foot fillets a rib running into it holds),
-   or tangent or blend faces within [boss_reach_other] radii (the flats that run it into a wall, its
-   foot blends), never beyond one of its tops. It is a boss when cored (a hole parallel to the axis
-   going at least [boss_min_sweep_deg] round it, not the quarter skin of a shell's rounded corner)
-   or going at least [boss_min_sweep_deg] round the axis, when it has a top (a convex rim or a round)
-   and a foot (a concave edge out, or a concave fillet that is not its bore nor a hole's rim round: a
-   plate's rounded corner round a screw hole stands on nothing), and when it is within the size bounds, smaller than the
-   body left without it (not bounded by [body_area_fraction]: the hub of a crank arm holds a third of it)
-   and narrower than [body_extent_fraction] of its solid (a funnel is a skin of revolution, not a boss). Bosses that share a top merge (a lug
-   with two eyes). Coaxiality uses [axis_tol_mm] (CAD precision).
+   surfaces of revolution beside it along the axis even where a flush flange top cuts them apart round
+   the axis; the coaxial foot fillets that a rib running into it holds, across a tangent edge), or
+   tangent or blend faces within [boss_reach_other] radii (the flats that run it into a wall, its foot
+   blends), never beyond one of its tops. It is a boss when cored (a hole parallel to the axis whose
+   pieces go at least [boss_min_sweep_deg] round it: not the quarter inner skin of a shell's rounded
+   corner) or when its convex sides go that far round, when it has a top (a convex rim or a round) and
+   a foot (a concave edge out of it, or a concave fillet that is not its own bore: a plate's rounded
+   corner round a screw hole has only the hole and its rim rounds, and stands on nothing), and when it
+   is within the size bounds, smaller than the body left without it (not bounded by
+   [body_area_fraction]: the hub of a crank arm holds a third of it) and narrower than
+   [body_extent_fraction] of its solid (a funnel is a skin of revolution, not a boss). Bosses that share
+   a top merge (a lug with two eyes). Coaxiality uses [axis_tol_mm] (CAD precision).
 
 Cost: the graph is built once (a few OCCT evaluations per face and edge); the rules are sparse-graph
 components (SciPy) and array operations over faces and edges; peeling repeats them at most once per
@@ -428,7 +430,8 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
     blend (it stands on something). A boss whose top is already another boss's (the second eye of a
     lug, a plate round two holes) is merged with it. Like every feature, it must be smaller (in area) than
     the body left without it, its extent within the bounds (no ``body_area_fraction`` bound: the axis
-    already tells it from its base, and a crank's hub may hold a third of its solid's area). Seeds are tried smallest radius first, so that a
+    already tells it from its base, and a crank's hub may hold a third of its solid's area), and
+    narrower than ``body_extent_fraction`` of its solid. Seeds are tried smallest radius first, so that a
     boss is found before the large convex skin it may stand on.
 
     ``held``: (n,) faces of features the region rules found; a blend of revolution on the boss's axis
@@ -609,7 +612,8 @@ def _thin_walls(g: FaceGraph, cand: np.ndarray, blend: np.ndarray, p: "ExtractPa
     t = D[:, None] + D[None, :]  # n_i . x = d_i and -n_i . x = d_j: distance d_i + d_j, > 0 with material between
     small = np.minimum(ext[P][:, None], ext[P][None, :])
     same = g.solid[P][:, None] == g.solid[P][None, :]
-    ok = anti & same & (t > p.axis_tol_mm) & (t <= p.rib_max_thickness_ratio * small) & foot[P][:, None] & foot[P][None, :]
+    ok = anti & same & (t > p.axis_tol_mm) & (t <= p.rib_max_thickness_ratio * small)
+    ok &= foot[P][:, None] & foot[P][None, :]
     ok = np.triu(ok, 1)
     taken = np.zeros(n, bool)
     rib = 0
@@ -678,8 +682,9 @@ def _blend_links(g: FaceGraph, side: np.ndarray, region: np.ndarray, owners: np.
     A blend between two protruding regions (the fillet at the foot of a boss standing on a pad, a web or
     a raised platform) belongs to the smaller one: a feature's foot blend is its own, and the larger
     region is what it stands on. So each blend gets one owner region (the smallest-area region it
-    touches across a tangent or convex edge; a chain of tangent blends inherits it) and links only to
-    that region's faces and to blends of the same owner.
+    touches across a tangent or convex edge, a thin wall ``wall`` first and a region that sticks out
+    before one that does not; a blend touching none inherits it along its chain of tangent blends) and
+    links only to that region's faces and to blends of the same owner.
     """
     n, e = g.n_faces, g.edges
     if not len(e):
@@ -745,10 +750,12 @@ def _region_contacts(g: FaceGraph, region: np.ndarray) -> dict[int, set[int]]:
 
 def _group(g: FaceGraph, base0: np.ndarray, blend: np.ndarray, solid_face: np.ndarray, region: np.ndarray,
            region_faces: list[np.ndarray], p: ExtractParams, max_size: float, seam: np.ndarray,
-           wall: np.ndarray | None = None) -> tuple[np.ndarray, list[np.ndarray], list[tuple[tuple[int, ...], float, str]]]:
+           wall: np.ndarray | None = None
+           ) -> tuple[np.ndarray, list[np.ndarray], list[tuple[tuple[int, ...], float, str]]]:
     """Rules 5-6 for a given body: blends to their owners, feature components, the size/stick-out tests.
 
     ``seam``: (m,) edges between two faces of one plane; they never join two faces into one feature.
+    ``wall``: (n,) the thin-wall rib of each face (rule 3b, 0 for none); a rib owns its foot blends first.
 
     Returns:
         (base faces, kept groups (0-based face arrays), rejected groups as (faces, extent, reason)).
