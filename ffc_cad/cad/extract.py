@@ -202,28 +202,33 @@ def _on_base_surface(graph: FaceGraph, base: np.ndarray, cand: np.ndarray, tol_m
 
 
 def _split_surfaces(graph: FaceGraph, region: np.ndarray, cand: np.ndarray, tol_mm: float) -> list[list[int]]:
-    """Sets of two or more regions (of ``cand`` faces) with faces on one analytic surface (same side,
-    same solid), as region numbers."""
+    """Sets of two or more regions (of ``cand`` faces) with faces on one analytic surface (same kind,
+    side and solid; directions to 1e-4, lengths to ``tol_mm``), as region numbers.
+
+    Surfaces are matched by their rounded keys (one sort, not a comparison of every pair of faces), so
+    the cost stays near-linear in the number of faces.
+    """
     key = graph.geometry
     idx = np.flatnonzero(cand & ~np.isnan(key[:, 0]) & (region >= 0))
     if len(idx) < 2:
         return []
-    kind = np.array([graph.surface[i] for i in idx])
-    tol = np.array([1e-4, 1e-4, 1e-4, tol_mm, tol_mm, tol_mm, tol_mm, 0.5])
-    same = (kind[:, None] == kind[None, :]) & (graph.solid[idx][:, None] == graph.solid[idx][None, :])
-    same &= (np.abs(key[idx][:, None, :] - key[idx][None, :, :]) < tol).all(axis=2)
-    ra, rb = np.nonzero(np.triu(same, 1))
-    ra, rb = region[idx[ra]], region[idx[rb]]
-    m = ra != rb
-    if not m.any():
-        return []
-    ids = np.unique(np.concatenate([ra[m], rb[m]]))
-    pos = {int(r): k for k, r in enumerate(ids)}
-    adj = coo_matrix((np.ones(int(m.sum())), ([pos[int(r)] for r in ra[m]], [pos[int(r)] for r in rb[m]])),
-                     shape=(len(ids), len(ids)))
+    kinds = {k: i for i, k in enumerate(sorted(set(graph.surface)))}
+    scale = np.array([1e4, 1e4, 1e4, 1 / tol_mm, 1 / tol_mm, 1 / tol_mm, 1 / tol_mm, 1.0])
+    rows = np.column_stack([np.round(key[idx] * scale), [kinds[graph.surface[i]] for i in idx], graph.solid[idx]])
+    _, surf = np.unique(rows, axis=0, return_inverse=True)
+    surf = surf.ravel()
+    # regions joined by a shared surface: components of the bipartite graph region - surface
+    ids, reg = np.unique(region[idx], return_inverse=True)
+    reg = reg.ravel()
+    n_r = len(ids)
+    adj = coo_matrix((np.ones(len(idx)), (reg, n_r + surf)), shape=(n_r + surf.max() + 1,) * 2)
     _, lab = connected_components(adj, directed=False)
-    return [[int(r) for r in ids[lab == c]] for c in range(lab.max() + 1)]
-
+    out = []
+    for c in np.unique(lab[:n_r]):
+        members = ids[lab[:n_r] == c]
+        if len(members) > 1:
+            out.append([int(r) for r in members])
+    return out
 
 def _sticks_out(graph: FaceGraph, faces: np.ndarray, min_curv: float, blend: np.ndarray,
                 strict: bool = False, ratio: float = SADDLE_CONVEX_RATIO) -> bool:
@@ -558,17 +563,19 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
     return [fs for fs in out if len(fs)]
 
 
-def _floor_keys(g: FaceGraph, face: int, group: set[int], blend: np.ndarray, nbr: list[list[int]]) -> set:
+def _floor_keys(g: FaceGraph, face: int, group: set[int], blend: np.ndarray,
+                nbr: list[list[tuple[int, int]]]) -> set:
     """What ``face`` stands on: faces outside ``group`` met at a concave edge or through a blend, each as
-    its analytic surface (so that the pieces of one split floor compare equal) or its index."""
-    kind = {}
-    for (x, y), k in zip(g.edges.tolist(), g.kind.tolist()):
-        if face in (x, y):
-            kind[y if x == face else x] = k
+    its analytic surface (so that the pieces of one split floor compare equal) or its index.
+
+    ``nbr``: per face, its (neighbour, edge kind) pairs.
+    """
     out: set = set()
-    for o, k in kind.items():
-        hits = [o] if (k == CONCAVE and not blend[o]) else ([q for q in nbr[o] if q != face and not blend[q]]
-                                                            if blend[o] else [])
+    for o, k in nbr[face]:
+        if blend[o]:
+            hits = [q for q, _ in nbr[o] if q != face and not blend[q]]
+        else:
+            hits = [o] if k == CONCAVE else []
         for q in hits:
             if q in group:
                 continue
@@ -576,8 +583,8 @@ def _floor_keys(g: FaceGraph, face: int, group: set[int], blend: np.ndarray, nbr
             out.add((g.surface[q], *np.round(key, 3).tolist()) if not np.isnan(key[0]) else ("face", q))
     return out
 
-
-def _thin_walls(g: FaceGraph, cand: np.ndarray, blend: np.ndarray, p: "ExtractParams") -> np.ndarray:
+def _thin_walls(g: FaceGraph, cand: np.ndarray, blend: np.ndarray, p: "ExtractParams",
+                ext: np.ndarray | None = None) -> np.ndarray:
     """(n,) faces of ribs found as thin walls (rule 3b), 0 where none; each rib has its own number >= 1.
 
     A rib is a wall between two opposite planar faces (antiparallel outward normals, the material between
@@ -601,11 +608,11 @@ def _thin_walls(g: FaceGraph, cand: np.ndarray, blend: np.ndarray, p: "ExtractPa
     foot = np.zeros(n, bool)
     for x, y in ((a, b), (b, a)):
         foot[x[(g.kind == CONCAVE) | blend[y]]] = True
-    nbr: list[list[int]] = [[] for _ in range(n)]
-    for x, y in e.tolist():
-        nbr[x].append(y)
-        nbr[y].append(x)
-    ext = np.array([group_extent(g, [i]) for i in range(n)])
+    nbr: list[list[tuple[int, int]]] = [[] for _ in range(n)]
+    for (x, y), k in zip(e.tolist(), g.kind.tolist()):
+        nbr[x].append((y, k))
+        nbr[y].append((x, k))
+    ext = face_extents(g) if ext is None else ext  # (n,) extent of each face
     solid_ext: dict[int, float] = {}
     N, D = g.plane[P, :3], g.plane[P, 3]
     anti = (N @ N.T) < -1 + 1e-6
@@ -635,7 +642,7 @@ def _thin_walls(g: FaceGraph, cand: np.ndarray, blend: np.ndarray, p: "ExtractPa
         group, stack = {int(i), int(j)}, [int(i), int(j)]
         while stack:
             f = stack.pop()
-            for o in nbr[f]:
+            for o, _ in nbr[f]:
                 if o in group or taken[o] or not cand[o] or not len(g.points[o]):
                     continue
                 h = g.points[o] @ nrm
@@ -851,7 +858,7 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     seam = (g.kind == SMOOTH) & ~np.isnan(g.plane[a_, 0]) & ~np.isnan(g.plane[b_, 0]) \
         & (np.abs(g.plane[a_] - g.plane[b_]).max(axis=1) < 1e-6 * (1 + np.abs(g.plane[a_, 3])))
     # rule 3b: thin walls (ribs) are cut out of the region they are welded into by tangent rounds
-    wall = _thin_walls(g, solid_face, blend, p)
+    wall = _thin_walls(g, solid_face, blend, p, fext)
     seam |= (wall[a_] != wall[b_]) & ~blend[a_] & ~blend[b_]
     sharp_or_smooth = g.edges[(g.kind != CONCAVE) & ~seam] if len(g.edges) else g.edges
     region = _components(n, sharp_or_smooth, solid_face)
