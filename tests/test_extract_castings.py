@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from ffc_cad.cad.adjacency import build_face_graph
-from ffc_cad.cad.extract import ExtractParams, _blend_faces, _thin_walls, extract_features, extract_with_detail, face_extents
+from ffc_cad.cad.extract import (ExtractParams, _blend_faces, _thin_walls, extract_features, extract_with_detail,
+                                  face_extents)
 from ffc_cad.cad.reader import CadPart, face_table, load_part
 from ffc_cad.featuremap import load_feature_map
 
@@ -33,8 +34,8 @@ def _walls(part: CadPart) -> np.ndarray:
 def _plate_with_boss() -> bd.Part:
     plate = bd.Pos(0, 0, -8) * bd.Box(120, 80, 8, align=_MIN)
     part = plate + bd.Pos(20, 0, 0) * bd.Cylinder(10, 18, align=_MIN)
-    part = part.fillet(2.0, [e for e in part.edges() if abs(e.center().Z) < 1e-6 and e.geom_type == bd.GeomType.CIRCLE])
-    return part - bd.Pos(20, 0, 0) * bd.Cylinder(4, 100)
+    feet = [e for e in part.edges() if abs(e.center().Z) < 1e-6 and e.geom_type == bd.GeomType.CIRCLE]
+    return part.fillet(2.0, feet) - bd.Pos(20, 0, 0) * bd.Cylinder(4, 100)
 
 
 def _boss_faces(part: CadPart) -> set[int]:
@@ -83,7 +84,8 @@ def test_thin_walls_are_ribs_but_housing_walls_are_not() -> None:
     walls = _walls(cad)
     assert walls.max() == 1
     faces = {i + 1 for i in np.flatnonzero(walls)}
-    sides = {int(r["name"][4:]) for r in face_table(cad) if r["surface"] == "plane" and abs(abs(r["centre_mm"][1]) - 2) < 1e-6}
+    sides = {int(r["name"][4:]) for r in face_table(cad)
+             if r["surface"] == "plane" and abs(abs(r["centre_mm"][1]) - 2) < 1e-6}
     assert len(sides) == 2 and sides <= faces  # both walls, and the top and ends between them
     box = bd.Box(100, 80, 40, align=_MIN) - bd.Pos(0, 0, 3) * bd.Box(94, 74, 40, align=_MIN)
     assert _walls(CadPart.from_shape(box.wrapped)).max() == 0  # a housing wall stands on its floor inside only

@@ -583,15 +583,17 @@ def _floor_keys(g: FaceGraph, face: int, group: set[int], blend: np.ndarray,
             out.add((g.surface[q], *np.round(key, 3).tolist()) if not np.isnan(key[0]) else ("face", q))
     return out
 
+
 def _thin_walls(g: FaceGraph, cand: np.ndarray, blend: np.ndarray, p: "ExtractParams",
                 ext: np.ndarray | None = None) -> np.ndarray:
     """(n,) faces of ribs found as thin walls (rule 3b), 0 where none; each rib has its own number >= 1.
 
     A rib is a wall between two opposite planar faces (antiparallel outward normals, the material between
     them) whose distance ``t`` is at most [rib_max_thickness_ratio] of the smaller face's extent and whose
-    outlines overlap across the wall. It stands on something: each of the two faces meets another face
-    at a concave edge or through a blend (a housing wall meets the floor so on its inner face only; its
-    outer face turns round a convex corner). The rib is the two faces and every face connected to them
+    outlines overlap across the wall. It stands on one floor: both faces meet it (one face, or faces of
+    one analytic surface: the floor split by the rib) at a concave edge or through a blend (a housing
+    wall meets its floor so on its inner face only; its outer face turns round a convex corner, and a
+    boss on its outside is no floor). The rib is the two faces and every face connected to them
     whose boundary lies within the slab between their planes (the top, its rounds, the end); it must be
     narrower than [body_extent_fraction] of its solid, so that a plate or a flange (a slab as wide as
     its part) is never one.
@@ -616,7 +618,8 @@ def _thin_walls(g: FaceGraph, cand: np.ndarray, blend: np.ndarray, p: "ExtractPa
     solid_ext: dict[int, float] = {}
     N, D = g.plane[P, :3], g.plane[P, 3]
     anti = (N @ N.T) < -1 + 1e-6
-    t = D[:, None] + D[None, :]  # n_i . x = d_i and -n_i . x = d_j: distance d_i + d_j, > 0 with material between
+    # n_i . x = d_i and -n_i . x = d_j: the distance is d_i + d_j, positive with the material between
+    t = D[:, None] + D[None, :]
     small = np.minimum(ext[P][:, None], ext[P][None, :])
     same = g.solid[P][:, None] == g.solid[P][None, :]
     ok = anti & same & (t > p.axis_tol_mm) & (t <= p.rib_max_thickness_ratio * small)
