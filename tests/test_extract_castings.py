@@ -116,3 +116,15 @@ def test_surface_model_bracket_gets_its_ribs_and_bosses(name: str) -> None:
     hit, _ = match_features(fmap.features, found)
     by_label = {lab: [h for f, h in zip(fmap.features, hit) if f.label == lab] for lab in ("rib", "boss")}
     assert all(by_label["rib"]) and sum(by_label["boss"]) >= 3
+
+
+def test_a_corner_sliver_is_no_feature() -> None:
+    # a 4 x 1 x 1 mm lip holds 13 mm2, less than two 3 mm squares: a sliver, not a feature; a 6 x 6 x 3 pad
+    # next to it is one
+    plate = bd.Pos(0, 0, -8) * bd.Box(120, 80, 8, align=_MIN)
+    part = plate + bd.Pos(-20, 0, 0) * bd.Box(4, 1, 1, align=_MIN) + bd.Pos(20, 0, 0) * bd.Box(6, 6, 3, align=_MIN)
+    cad = CadPart.from_shape(part.wrapped)
+    pad = {int(r["name"][4:]) for r in face_table(cad) if r["centre_mm"][0] > 15 and r["centre_mm"][2] > 0}
+    assert len(pad) == 5
+    assert [tuple(sorted(f.faces)) for f in extract_features(cad)] == [tuple(sorted(pad))]
+    assert len(extract_features(cad, min_area_factor=0.5)) == 2

@@ -40,7 +40,8 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
    other (concave edges sharper than [sharp_split_deg] between protruding regions; pieces that stick
    out nowhere are merged back). A component is kept when its extent (diameter of its boundary points:
    orientation-free) lies in [min_size_mm, max_size_mm] (the lower bound scaled by the part's extent
-   over [small_part_mm] on a smaller part: a file whose unit was lost), when it sticks out (a convex
+   over [small_part_mm] on a smaller part: a file whose unit was lost) and its area is at least
+   [min_area_factor] squares of [min_size_mm] (not a corner sliver), when it sticks out (a convex
    edge, or a convex face: a saddle counts when its convex curvature is [saddle_convex_ratio] of its
    concave one; a pocket floor or a blind hole has neither) and when it is smaller than the body.
    *Peeling*:
@@ -339,6 +340,8 @@ class ExtractParams:
 
     Attributes:
         min_size_mm: smallest feature extent kept (smaller groups are chamfer slivers and the like).
+        min_area_factor: ... and a feature holds at least this many ``min_size_mm`` squares of surface
+            (two narrow faces at a corner are a sliver, too small to describe or mesh as a feature).
         small_part_mm: on a part narrower than this (mm), ``min_size_mm`` shrinks in proportion to the
             part's extent: a part far below the CAD scale the bound is set for (a file whose unit was lost).
         max_size_mm: largest feature extent kept, mm; wider regions are base body. None (default): no
@@ -367,7 +370,8 @@ class ExtractParams:
     """
 
     min_size_mm: float = 3.0
-    small_part_mm: float = 60.0
+    min_area_factor: float = 2.0
+    small_part_mm: float = 30.0
     max_size_mm: float | None = None
     body_area_fraction: float = 0.3
     body_extent_fraction: float = 0.8
@@ -553,6 +557,7 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
             s_ext[int(g.solid[s])] = group_extent(g, np.flatnonzero(g.solid == g.solid[s]))
         # ... and narrower than its solid: a skin of revolution as wide as the part (a funnel) is the body
         if not p.min_size_mm <= ext <= max_size or area >= g.area[rest].sum() \
+                or area < p.min_area_factor * p.min_size_mm ** 2 \
                 or ext > p.body_extent_fraction * s_ext[int(g.solid[s])]:
             continue
         taken[fs] = True
@@ -812,7 +817,7 @@ def _group(g: FaceGraph, base0: np.ndarray, blend: np.ndarray, solid_face: np.nd
         ext = group_extent(g, fs)
         nums = tuple(int(i) + 1 for i in fs)
         reason = None
-        if not p.min_size_mm <= ext <= max_size:
+        if not p.min_size_mm <= ext <= max_size or g.area[fs].sum() < p.min_area_factor * p.min_size_mm ** 2:
             reason = "size"
         elif not _sticks_out(g, fs, p.blend_min_curvature, blend, ratio=p.saddle_convex_ratio):
             reason = "depression"  # a pocket floor, a blind hole: nothing convex, so nothing protrudes
