@@ -31,8 +31,8 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
    largest. A surface model (no solid) is handled per shell, as a solid would be.
 5. Blends touching a feature's face across a tangent or convex edge are feature blends (feet, holes;
    a curved surface met at a sharp concave edge is what the feature stands on), and so are tangent
-   chains of them. A blend between two protrusions belongs to the smaller one (a boss's foot blend on
-   a pad is the boss's; a region that sticks out nowhere, such as the floor of a blind hole, owns a
+   chains of them. A blend between two protrusions belongs to the narrower one (smaller extent: a
+   boss's foot blend on a pad is the boss's, a port's foot blend on the wide plate under it the port's; a region that sticks out nowhere, such as the floor of a blind hole, owns a
    blend only when no protruding region touches it) and joins only its owner. A blend touching a
    region keeps that owner; only blends touching none inherit one along a tangent chain (in a fully
    blended casting every blend is tangent to another). All other blends are the body's.
@@ -695,8 +695,8 @@ def _blend_links(g: FaceGraph, side: np.ndarray, region: np.ndarray, owners: np.
     """(m,) edges that may join faces into one feature, given the feature-side blends ``side``.
 
     A blend between two protruding regions (the fillet at the foot of a boss standing on a pad, a web or
-    a raised platform) belongs to the smaller one: a feature's foot blend is its own, and the larger
-    region is what it stands on. So each blend gets one owner region (the smallest-area region it
+    a raised platform) belongs to the narrower one: a feature's foot blend is its own, and the wider
+    region is what it stands on. So each blend gets one owner region (the region of smallest extent it
     touches across a tangent or convex edge, a thin wall ``wall`` first and a region that sticks out
     before one that does not; a blend touching none inherits it along its chain of tangent blends) and
     links only to that region's faces and to blends of the same owner.
@@ -706,21 +706,24 @@ def _blend_links(g: FaceGraph, side: np.ndarray, region: np.ndarray, owners: np.
         return np.ones(0, bool)
     a, b = e[:, 0], e[:, 1]
     rid = np.where(owners, region, -1)
-    r_area = np.zeros(max(int(region.max()) + 1, 1))
-    np.add.at(r_area, region[region >= 0], g.area[region >= 0])
-    # rank regions by (not protruding, area, id) so that the minimum rank is the smallest protruding
-    # region, lowest id on ties: a region that sticks out nowhere (the floor of a blind hole in a boss)
+    n_reg = max(int(region.max()) + 1, 1)
+    # rank regions by (not protruding, extent, id) so that the minimum rank is the narrowest protruding
+    # region, lowest id on ties (extent, not area: a long port is narrower than the plate it stands on
+    # though it holds more area): a region that sticks out nowhere (the floor of a blind hole in a boss)
     # owns no blend against one that does, whatever its size
-    r_flat = np.ones(len(r_area), bool)
+    r_flat = np.ones(n_reg, bool)
     r_flat[region[protruding & (region >= 0)]] = False
     # ... and a thin wall (rule 3b) before any other: the fillets along a rib's foot are the rib's
-    r_wall = np.zeros(len(r_area), bool)
+    r_wall = np.zeros(n_reg, bool)
     if wall is not None:
         r_wall[region[(wall > 0) & (region >= 0)]] = True
-    order = np.lexsort((np.arange(len(r_area)), r_area, ~r_wall, r_flat))
-    rank = np.empty(len(r_area), int)
-    rank[order] = np.arange(len(r_area))
-    big = len(r_area) + 1
+    r_ext = np.zeros(n_reg)
+    for r in np.unique(region[region >= 0]):
+        r_ext[r] = group_extent(g, np.flatnonzero(region == r))
+    order = np.lexsort((np.arange(n_reg), r_ext, ~r_wall, r_flat))
+    rank = np.empty(n_reg, int)
+    rank[order] = np.arange(n_reg)
+    big = n_reg + 1
     own = np.full(n, big)
     nc = g.kind != CONCAVE
     for x, y in ((a, b), (b, a)):
