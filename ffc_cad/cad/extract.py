@@ -14,33 +14,56 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
 3. *Regions*: connected components of the other faces over convex and tangent edges, except a seam
    between two faces of one plane (a lug fused flush with a wall keeps that seam). A protrusion meets
    its base along a concave loop, so it never shares a region with it.
+   3b. *Thin walls*: in a fully blended casting a rib's top rounds run tangentially into the flange or
+   the boss it ends against, so the rib would share their region. Two opposite planar faces (outward
+   normals antiparallel, the material between them) closer than [rib_max_thickness_ratio] of the
+   smaller one's extent, whose outlines overlap across the wall and which both stand on one floor (a
+   face, or one analytic surface split by the rib, met at a concave edge or through a foot blend from
+   each wall; a housing wall meets its floor from the inside only), are the walls of a rib. The rib is
+   them and the faces connected to them that lie within the slab between their planes (top, rounds,
+   end); narrower than [body_extent_fraction] of its solid (a plate or a flange is a slab as wide as its
+   part). It is cut out of its region and owns the blends along its foot before any other region.
 4. *Body*: the regions holding more than [body_area_fraction] of their solid's area (or wider than
    [max_size_mm], when set), plus faces on the same analytic surface as a body face unless their
    region protrudes (the floor inside a ring is the body split by the ring); a solid without such a
-   region starts from its largest one.
+   region starts from the region that touches most others (the shell that carries the features, not
+   the largest region: a fully blended bracket's hub outweighs each sector of its plate), then the
+   largest. A surface model (no solid) is handled per shell, as a solid would be.
 5. Blends touching a feature's face across a tangent or convex edge are feature blends (feet, holes;
    a curved surface met at a sharp concave edge is what the feature stands on), and so are tangent
-   chains of them. A blend between two protrusions belongs to the smaller one (a boss's foot blend on
-   a pad is the boss's) and joins only its owner. All other blends are the body's.
+   chains of them. A blend between two protrusions belongs to the narrower one (smaller extent: a
+   boss's foot blend on a pad is the boss's, a port's foot blend on the wide plate under it the port's; a region that sticks out nowhere, such as the floor of a blind hole, owns a
+   blend only when no protruding region touches it) and joins only its owner. A blend touching a
+   region keeps that owner; only blends touching none inherit one along a tangent chain (in a fully
+   blended casting every blend is tangent to another). All other blends are the body's.
 6. *Features*: connected components of the remaining faces, split where two protrusions run into each
    other (concave edges sharper than [sharp_split_deg] between protruding regions; pieces that stick
    out nowhere are merged back). A component is kept when its extent (diameter of its boundary points:
-   orientation-free) lies in [min_size_mm, max_size_mm], when it sticks out (a convex edge, or a
-   convex face: a saddle counts when its convex curvature is [saddle_convex_ratio] of its concave
-   one; a pocket floor or a blind hole has neither) and when it is smaller than the body. *Peeling*:
+   orientation-free) lies in [min_size_mm, max_size_mm] (the lower bound scaled by the part's extent
+   over [small_part_mm] on a smaller part: a file whose unit was lost) and its area is at least
+   [min_area_factor] squares of [min_size_mm] (not a corner sliver), when it sticks out (a convex
+   edge, or a convex face: a saddle counts when its convex curvature is [saddle_convex_ratio] of its
+   concave one; a pocket floor or a blind hole has neither) and when it is smaller than the body.
+   *Peeling*:
    a component of several regions that holds more than [body_area_fraction] of its solid's area or
    spans more than [body_extent_fraction] of its extent is the body of a shell cut into regions by
    concave edges: the region touching most others joins the body and rules 5-6 are redone.
 7. *Axial bosses*, among the faces left in the body (bosses against walls, at the junction of walls,
    merged into a shell's skin, the eyes of forged levers): a convex cylinder or cone face seeds a boss,
    smallest radius first; it grows over faces within [boss_reach] radii of its axis that are on the
-   axis (split sides, rounds, bores, tops normal to the axis that the side lies below, hole floors),
-   or tangent or blend faces within [boss_reach_other] radii (the flats that run it into a wall, its
-   foot blends), never beyond one of its tops. It is a boss when cored (a hole parallel to the axis)
-   or going at least [boss_min_sweep_deg] round the axis, when it has a top (a convex rim or a round)
-   and a foot (a concave edge or a blend), and when it is within the size bounds, smaller than the body
-   left without it and than [body_area_fraction] of its solid. Bosses that share a top merge (a lug
-   with two eyes). Coaxiality uses [axis_tol_mm] (CAD precision).
+   axis (split sides, rounds, bores, tops normal to the axis that the side lies below, hole floors; its
+   surfaces of revolution beside it along the axis even where a flush flange top cuts them apart round
+   the axis; the coaxial foot fillets that a rib running into it holds, across a tangent edge), or
+   tangent or blend faces within [boss_reach_other] radii (the flats that run it into a wall, its foot
+   blends), never beyond one of its tops. It is a boss when cored (a hole parallel to the axis whose
+   pieces go at least [boss_min_sweep_deg] round it: not the quarter inner skin of a shell's rounded
+   corner) or when its convex sides go that far round, when it has a top (a convex rim or a round) and
+   a foot (a concave edge out of it, or a concave fillet that is not its own bore: a plate's rounded
+   corner round a screw hole has only the hole and its rim rounds, and stands on nothing), and when it
+   is within the size bounds, smaller than the body left without it (not bounded by
+   [body_area_fraction]: the hub of a crank arm holds a third of it) and narrower than
+   [body_extent_fraction] of its solid (a funnel is a skin of revolution, not a boss). Bosses that share
+   a top merge (a lug with two eyes). Coaxiality uses [axis_tol_mm] (CAD precision).
 
 Cost: the graph is built once (a few OCCT evaluations per face and edge); the rules are sparse-graph
 components (SciPy) and array operations over faces and edges; peeling repeats them at most once per
@@ -179,6 +202,35 @@ def _on_base_surface(graph: FaceGraph, base: np.ndarray, cand: np.ndarray, tol_m
     return out
 
 
+def _split_surfaces(graph: FaceGraph, region: np.ndarray, cand: np.ndarray, tol_mm: float) -> list[list[int]]:
+    """Sets of two or more regions (of ``cand`` faces) with faces on one analytic surface (same kind,
+    side and solid; directions to 1e-4, lengths to ``tol_mm``), as region numbers.
+
+    Surfaces are matched by their rounded keys (one sort, not a comparison of every pair of faces), so
+    the cost stays near-linear in the number of faces.
+    """
+    key = graph.geometry
+    idx = np.flatnonzero(cand & ~np.isnan(key[:, 0]) & (region >= 0))
+    if len(idx) < 2:
+        return []
+    kinds = {k: i for i, k in enumerate(sorted(set(graph.surface)))}
+    scale = np.array([1e4, 1e4, 1e4, 1 / tol_mm, 1 / tol_mm, 1 / tol_mm, 1 / tol_mm, 1.0])
+    rows = np.column_stack([np.round(key[idx] * scale), [kinds[graph.surface[i]] for i in idx], graph.solid[idx]])
+    _, surf = np.unique(rows, axis=0, return_inverse=True)
+    surf = surf.ravel()
+    # regions joined by a shared surface: components of the bipartite graph region - surface
+    ids, reg = np.unique(region[idx], return_inverse=True)
+    reg = reg.ravel()
+    n_r = len(ids)
+    adj = coo_matrix((np.ones(len(idx)), (reg, n_r + surf)), shape=(n_r + surf.max() + 1,) * 2)
+    _, lab = connected_components(adj, directed=False)
+    out = []
+    for c in np.unique(lab[:n_r]):
+        members = ids[lab[:n_r] == c]
+        if len(members) > 1:
+            out.append([int(r) for r in members])
+    return out
+
 def _sticks_out(graph: FaceGraph, faces: np.ndarray, min_curv: float, blend: np.ndarray,
                 strict: bool = False, ratio: float = SADDLE_CONVEX_RATIO) -> bool:
     """Whether a face group protrudes: a convex edge between two of its non-blend faces, or a convex face
@@ -288,6 +340,10 @@ class ExtractParams:
 
     Attributes:
         min_size_mm: smallest feature extent kept (smaller groups are chamfer slivers and the like).
+        min_area_factor: ... and a feature holds at least this many ``min_size_mm`` squares of surface
+            (two narrow faces at a corner are a sliver, too small to describe or mesh as a feature).
+        small_part_mm: on a part narrower than this (mm), ``min_size_mm`` shrinks in proportion to the
+            part's extent: a part far below the CAD scale the bound is set for (a file whose unit was lost).
         max_size_mm: largest feature extent kept, mm; wider regions are base body. None (default): no
             absolute bound (a casting's boss may be 200 mm tall); ``body_area_fraction`` decides.
         body_area_fraction: a region holding more than this fraction of its solid's area is body.
@@ -308,10 +364,14 @@ class ExtractParams:
             within this many radii.
         boss_min_sweep_deg: ... and its convex side faces must go at least this far round the axis (a
             boss standing against a wall is still more than half round; a convex fillet is a quarter).
+        rib_max_thickness_ratio: two opposite planar faces are the walls of a rib (rule 3b) when their
+            distance is at most this fraction of the smaller one's extent.
         axis_tol_mm: coaxiality tolerance (CAD precision, not a feature size).
     """
 
     min_size_mm: float = 3.0
+    min_area_factor: float = 2.0
+    small_part_mm: float = 30.0
     max_size_mm: float | None = None
     body_area_fraction: float = 0.3
     body_extent_fraction: float = 0.8
@@ -323,6 +383,7 @@ class ExtractParams:
     boss_reach: float = 4.0
     boss_reach_other: float = 3.0
     boss_min_sweep_deg: float = 150.0
+    rib_max_thickness_ratio: float = 0.1
     axis_tol_mm: float = 0.05
 
     def check(self) -> None:
@@ -364,7 +425,7 @@ def _coaxial(graph: FaceGraph, cand: np.ndarray, axis: np.ndarray, origin: np.nd
 
 
 def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractParams,
-                  base: np.ndarray) -> list[np.ndarray]:
+                  base: np.ndarray, held: np.ndarray | None = None) -> list[np.ndarray]:
     """Rule 7: bosses found from their axis among faces the region rules left in the body.
 
     A seed is a convex (outward) cylinder or cone face. The boss is grown from it over shared edges: a
@@ -377,8 +438,14 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
     or a round: a tangent edge onto a convex face) and it meets the rest at a concave edge or through a
     blend (it stands on something). A boss whose top is already another boss's (the second eye of a
     lug, a plate round two holes) is merged with it. Like every feature, it must be smaller (in area) than
-    the body left without it and than ``body_area_fraction`` of its solid, its extent within the bounds. Seeds are tried smallest radius first, so that a
+    the body left without it, its extent within the bounds (no ``body_area_fraction`` bound: the axis
+    already tells it from its base, and a crank's hub may hold a third of its solid's area), and
+    narrower than ``body_extent_fraction`` of its solid. Seeds are tried smallest radius first, so that a
     boss is found before the large convex skin it may stand on.
+
+    ``held``: (n,) faces of features the region rules found; a blend of revolution on the boss's axis
+    among them (its foot fillet, taken by the rib that runs into it) is the boss's: the caller takes it
+    out of that feature.
     """
     key = g.geometry
     e, kind = g.edges, g.kind
@@ -387,6 +454,7 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         nbr[a].append((b, k))
         nbr[b].append((a, k))
     taken = ~free
+    s_ext: dict[int, float] = {}
     owner = np.full(g.n_faces, -1)  # which accepted boss holds a face
     out: list[np.ndarray] = []
     seeds = [i for i in range(g.n_faces) if free[i] and g.surface[i] in ("cylinder", "cone")
@@ -402,6 +470,9 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
             continue
         reach = p.boss_reach * r_out
         coax = _coaxial(g, free, axis, origin, p.axis_tol_mm)  # taken faces stay out of the growth below
+        # ... except the blends of revolution on this axis that a region feature holds (foot fillets)
+        claim = _coaxial(g, held, axis, origin, p.axis_tol_mm) & blend & np.isnan(g.plane[:, 0]) & (owner < 0) \
+            if held is not None else np.zeros(g.n_faces, bool)
         # a plane normal to the axis is the boss's only as its top (the side lies below it: a plane the
         # side rises above is the base the boss stands on) or inside its footprint (a hole's floor)
         planes = np.flatnonzero(coax & ~np.isnan(g.plane[:, 0]))
@@ -414,6 +485,17 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
             cap_only[planes[cap & ~inner]] = True
         revolving = coax & np.isnan(g.plane[:, 0])
         group, stack = {s}, [s]
+        # the boss's surfaces of revolution on its axis, within reach and beside its side along the axis,
+        # belong to it even where a face it is flush with (a flange top running over a corner boss) cuts
+        # them apart round the axis; one further along the axis (the other cheek of a clevis) does not
+        h_seed = g.points[s] @ axis
+        for o in np.flatnonzero(revolving & ~taken):
+            if o == s or not len(g.points[o]) or _axis_distance(g.points[o], axis, origin).max() > reach:
+                continue
+            h = g.points[o] @ axis
+            if min(h.max(), h_seed.max()) - max(h.min(), h_seed.min()) > p.axis_tol_mm:
+                group.add(int(o))
+                stack.append(int(o))
         caps: list[int] = []  # the boss lies below each of its tops: nothing beyond one joins
         join: set[int] = set()  # earlier bosses whose top this one shares (two eyes of one lug)
         while stack:
@@ -421,7 +503,7 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
             for o, k in nbr[f]:
                 if owner[o] >= 0 and cap_only[o] and revolving[f]:
                     join.add(int(owner[o]))
-                if o in group or taken[o] or not len(g.points[o]):
+                if o in group or (taken[o] and not (claim[o] and k == SMOOTH)) or not len(g.points[o]):
                     continue
                 far = _axis_distance(g.points[o], axis, origin).max()
                 if far > reach:
@@ -442,7 +524,16 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         # cored: a bore or hole parallel to the axis (not always on it: the round of a corner boss is
         # centred off its screw hole)
         holes = np.isin(np.array(g.surface)[fs], ("cylinder", "cone")) & (key[fs, 7] < 0)
-        cored = bool(holes.any() and (np.abs(key[fs[holes], :3] @ axis) > 1 - 1e-4).any())
+        par = fs[holes][np.abs(key[fs[holes], :3] @ axis) > 1 - 1e-4]
+        # ... that goes round, its pieces on one axis together (the inner skin of a moulded shell's
+        # rounded corner is a quarter)
+        cored = False
+        for i in par:
+            same = par[_axis_distance(np.nan_to_num(key[par, 3:6]), key[i, :3], key[i, 3:6]) < p.axis_tol_mm]
+            if _sweep_deg(np.vstack([g.points[j] for j in same]), key[i, :3], key[i, 3:6]) >= p.boss_min_sweep_deg:
+                cored = True
+                break
+        coax = coax | claim
         if not cored and _sweep_deg(np.vstack([g.points[i] for i in sides]), axis, origin) < p.boss_min_sweep_deg:
             continue
         inside = np.zeros(g.n_faces, bool)
@@ -450,12 +541,24 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         foot = (inside[e[:, 0]] ^ inside[e[:, 1]]) & (kind == CONCAVE)
         # a top: a sharp convex rim, or a rounded one (a fully filleted forging has no sharp edge)
         top = _sticks_out(g, fs, p.blend_min_curvature, blend, strict=True, ratio=p.saddle_convex_ratio)
-        if not top or not (foot.any() or blend[fs].any()):
+        # a foot: a concave edge out of it, or a concave fillet that is not its own bore (a plate's
+        # rounded corner round a screw hole has the hole and its rim rounds, and stands on nothing)
+        bore = np.zeros(g.n_faces, bool)
+        bore[fs[holes]] = coax[fs[holes]]
+        fillet = blend & ~bore & (-g.curvature[:, 0] > np.abs(g.curvature[:, 1]))
+        if not top or not (foot.any() or fillet[fs].any()):
             continue
         rest = base & (g.solid == g.solid[s]) & ~inside & ~taken
         area = g.area[fs].sum()
-        if not p.min_size_mm <= group_extent(g, fs) <= max_size or area >= g.area[rest].sum() \
-                or area > p.body_area_fraction * g.area[g.solid == g.solid[s]].sum():
+        # no area-fraction bound here: the axis already tells a boss from its base, and the hub of a
+        # crank or a lever eye may hold a third of its solid's area; it must only be smaller than the rest
+        ext = group_extent(g, fs)
+        if s_ext.get(int(g.solid[s])) is None:
+            s_ext[int(g.solid[s])] = group_extent(g, np.flatnonzero(g.solid == g.solid[s]))
+        # ... and narrower than its solid: a skin of revolution as wide as the part (a funnel) is the body
+        if not p.min_size_mm <= ext <= max_size or area >= g.area[rest].sum() \
+                or area < p.min_area_factor * p.min_size_mm ** 2 \
+                or ext > p.body_extent_fraction * s_ext[int(g.solid[s])]:
             continue
         taken[fs] = True
         for j in join:
@@ -463,6 +566,113 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         owner[fs] = len(out)
         out.append(fs)
     return [fs for fs in out if len(fs)]
+
+
+def _floor_keys(g: FaceGraph, face: int, group: set[int], blend: np.ndarray,
+                nbr: list[list[tuple[int, int]]]) -> set:
+    """What ``face`` stands on: faces outside ``group`` met at a concave edge or through a blend, each as
+    its analytic surface (so that the pieces of one split floor compare equal) or its index.
+
+    ``nbr``: per face, its (neighbour, edge kind) pairs.
+    """
+    out: set = set()
+    for o, k in nbr[face]:
+        if blend[o]:
+            hits = [q for q, _ in nbr[o] if q != face and not blend[q]]
+        else:
+            hits = [o] if k == CONCAVE else []
+        for q in hits:
+            if q in group:
+                continue
+            key = g.geometry[q]
+            out.add((g.surface[q], *np.round(key, 3).tolist()) if not np.isnan(key[0]) else ("face", q))
+    return out
+
+
+def _thin_walls(g: FaceGraph, cand: np.ndarray, blend: np.ndarray, p: "ExtractParams",
+                ext: np.ndarray | None = None) -> np.ndarray:
+    """(n,) faces of ribs found as thin walls (rule 3b), 0 where none; each rib has its own number >= 1.
+
+    A rib is a wall between two opposite planar faces (antiparallel outward normals, the material between
+    them) whose distance ``t`` is at most [rib_max_thickness_ratio] of the smaller face's extent and whose
+    outlines overlap across the wall. It stands on one floor: both faces meet it (one face, or faces of
+    one analytic surface: the floor split by the rib) at a concave edge or through a blend (a housing
+    wall meets its floor so on its inner face only; its outer face turns round a convex corner, and a
+    boss on its outside is no floor). The rib is the two faces and every face connected to them
+    whose boundary lies within the slab between their planes (the top, its rounds, the end); it must be
+    narrower than [body_extent_fraction] of its solid, so that a plate or a flange (a slab as wide as
+    its part) is never one.
+    """
+    n, e = g.n_faces, g.edges
+    out = np.zeros(n, int)
+    if not len(e):
+        return out
+    P = np.flatnonzero(cand & ~np.isnan(g.plane[:, 0]))
+    if len(P) < 2:
+        return out
+    a, b = e[:, 0], e[:, 1]
+    # a face "stands on" something: a concave edge or a blend neighbour
+    foot = np.zeros(n, bool)
+    for x, y in ((a, b), (b, a)):
+        foot[x[(g.kind == CONCAVE) | blend[y]]] = True
+    nbr: list[list[tuple[int, int]]] = [[] for _ in range(n)]
+    for (x, y), k in zip(e.tolist(), g.kind.tolist()):
+        nbr[x].append((y, k))
+        nbr[y].append((x, k))
+    ext = face_extents(g) if ext is None else ext  # (n,) extent of each face
+    solid_ext: dict[int, float] = {}
+    N, D = g.plane[P, :3], g.plane[P, 3]
+    anti = (N @ N.T) < -1 + 1e-6
+    # n_i . x = d_i and -n_i . x = d_j: the distance is d_i + d_j, positive with the material between
+    t = D[:, None] + D[None, :]
+    small = np.minimum(ext[P][:, None], ext[P][None, :])
+    same = g.solid[P][:, None] == g.solid[P][None, :]
+    ok = anti & same & (t > p.axis_tol_mm) & (t <= p.rib_max_thickness_ratio * small)
+    ok &= foot[P][:, None] & foot[P][None, :]
+    ok = np.triu(ok, 1)
+    taken = np.zeros(n, bool)
+    rib = 0
+    for ii, jj in zip(*np.nonzero(ok)):
+        i, j = P[ii], P[jj]
+        if taken[i] or taken[j]:
+            continue
+        nrm, lo, hi = g.plane[i, :3], g.plane[i, 3] - t[ii, jj], g.plane[i, 3]
+        # the outlines must overlap across the wall: in the plane, the two faces' boxes intersect
+        ref = np.cross(nrm, [1.0, 0.0, 0.0]) if abs(nrm[0]) < 0.9 else np.cross(nrm, [0.0, 1.0, 0.0])
+        ref /= np.linalg.norm(ref)
+        basis = np.stack([ref, np.cross(nrm, ref)])
+        bi, bj = g.points[i] @ basis.T, g.points[j] @ basis.T
+        inter = np.clip(np.minimum(bi.max(0), bj.max(0)) - np.maximum(bi.min(0), bj.min(0)), 0, None).prod()
+        box = min(np.ptp(bi, axis=0).prod(), np.ptp(bj, axis=0).prod())
+        if box <= 0 or inter < 0.5 * box:
+            continue
+        tol = p.axis_tol_mm
+        group, stack = {int(i), int(j)}, [int(i), int(j)]
+        while stack:
+            f = stack.pop()
+            for o, _ in nbr[f]:
+                if o in group or taken[o] or not cand[o] or not len(g.points[o]):
+                    continue
+                h = g.points[o] @ nrm
+                if h.min() >= lo - tol and h.max() <= hi + tol:
+                    group.add(o)
+                    stack.append(o)
+        fs = np.array(sorted(group))
+        # both walls stand on one floor: a face (or faces of one analytic surface, the floor being split
+        # by the rib) met at a concave edge or through a foot blend from each wall; a housing wall meets
+        # the floor from its inner face only
+        floors = [_floor_keys(g, w, group, blend, nbr) for w in (int(i), int(j))]
+        if not floors[0] & floors[1]:
+            continue
+        s = int(g.solid[i])
+        if s not in solid_ext:
+            solid_ext[s] = group_extent(g, np.flatnonzero(g.solid == s))
+        if group_extent(g, fs) > p.body_extent_fraction * solid_ext[s]:
+            continue
+        rib += 1
+        out[fs] = rib
+        taken[fs] = True
+    return out
 
 
 def _sweep_deg(points: np.ndarray, axis: np.ndarray, origin: np.ndarray) -> float:
@@ -481,37 +691,52 @@ def _sweep_deg(points: np.ndarray, axis: np.ndarray, origin: np.ndarray) -> floa
 
 
 def _blend_links(g: FaceGraph, side: np.ndarray, region: np.ndarray, owners: np.ndarray,
-                 protruding: np.ndarray) -> np.ndarray:
+                 protruding: np.ndarray, wall: np.ndarray | None = None) -> np.ndarray:
     """(m,) edges that may join faces into one feature, given the feature-side blends ``side``.
 
     A blend between two protruding regions (the fillet at the foot of a boss standing on a pad, a web or
-    a raised platform) belongs to the smaller one: a feature's foot blend is its own, and the larger
-    region is what it stands on. So each blend gets one owner region (the smallest-area region it
-    touches across a tangent or convex edge; a chain of tangent blends inherits it) and links only to
-    that region's faces and to blends of the same owner.
+    a raised platform) belongs to the narrower one: a feature's foot blend is its own, and the wider
+    region is what it stands on. So each blend gets one owner region (the region of smallest extent it
+    touches across a tangent or convex edge, a thin wall ``wall`` first and a region that sticks out
+    before one that does not; a blend touching none inherits it along its chain of tangent blends) and
+    links only to that region's faces and to blends of the same owner.
     """
     n, e = g.n_faces, g.edges
     if not len(e):
         return np.ones(0, bool)
     a, b = e[:, 0], e[:, 1]
     rid = np.where(owners, region, -1)
-    r_area = np.zeros(max(int(region.max()) + 1, 1))
-    np.add.at(r_area, region[region >= 0], g.area[region >= 0])
-    # rank regions by (area, id) so that the minimum rank is the smallest region, lowest id on ties
-    order = np.lexsort((np.arange(len(r_area)), r_area))
-    rank = np.empty(len(r_area), int)
-    rank[order] = np.arange(len(r_area))
-    big = len(r_area) + 1
+    n_reg = max(int(region.max()) + 1, 1)
+    # rank regions by (not protruding, extent, id) so that the minimum rank is the narrowest protruding
+    # region, lowest id on ties (extent, not area: a long port is narrower than the plate it stands on
+    # though it holds more area): a region that sticks out nowhere (the floor of a blind hole in a boss)
+    # owns no blend against one that does, whatever its size
+    r_flat = np.ones(n_reg, bool)
+    r_flat[region[protruding & (region >= 0)]] = False
+    # ... and a thin wall (rule 3b) before any other: the fillets along a rib's foot are the rib's
+    r_wall = np.zeros(n_reg, bool)
+    if wall is not None:
+        r_wall[region[(wall > 0) & (region >= 0)]] = True
+    r_ext = np.zeros(n_reg)
+    for r in np.unique(region[region >= 0]):
+        r_ext[r] = group_extent(g, np.flatnonzero(region == r))
+    order = np.lexsort((np.arange(n_reg), r_ext, ~r_wall, r_flat))
+    rank = np.empty(n_reg, int)
+    rank[order] = np.arange(n_reg)
+    big = n_reg + 1
     own = np.full(n, big)
     nc = g.kind != CONCAVE
     for x, y in ((a, b), (b, a)):
         m = nc & side[x] & (rid[y] >= 0)
         np.minimum.at(own, x[m], rank[rid[y[m]]])
     sm = g.kind == SMOOTH
-    while True:  # tangent chains of blends inherit the owner (each pass moves one blend further)
+    direct = own < big
+    while True:  # tangent chains of blends inherit the owner (each pass moves one blend further); a blend
+        # that touches a region keeps that owner (in a fully blended casting every blend is tangent to
+        # every other: inheriting across them would hand them all to the smallest region of the part)
         before = own.copy()
         for x, y in ((a, b), (b, a)):
-            m = sm & side[x] & side[y] & (own[y] < big)
+            m = sm & side[x] & side[y] & (own[y] < big) & ~direct[x]
             np.minimum.at(own, x[m], own[y[m]])
         if (own == before).all():
             break
@@ -542,11 +767,13 @@ def _region_contacts(g: FaceGraph, region: np.ndarray) -> dict[int, set[int]]:
 
 
 def _group(g: FaceGraph, base0: np.ndarray, blend: np.ndarray, solid_face: np.ndarray, region: np.ndarray,
-           region_faces: list[np.ndarray], p: ExtractParams, max_size: float, seam: np.ndarray
+           region_faces: list[np.ndarray], p: ExtractParams, max_size: float, seam: np.ndarray,
+           wall: np.ndarray | None = None
            ) -> tuple[np.ndarray, list[np.ndarray], list[tuple[tuple[int, ...], float, str]]]:
     """Rules 5-6 for a given body: blends to their owners, feature components, the size/stick-out tests.
 
     ``seam``: (m,) edges between two faces of one plane; they never join two faces into one feature.
+    ``wall``: (n,) the thin-wall rib of each face (rule 3b, 0 for none); a rib owns its foot blends first.
 
     Returns:
         (base faces, kept groups (0-based face arrays), rejected groups as (faces, extent, reason)).
@@ -583,7 +810,7 @@ def _group(g: FaceGraph, base0: np.ndarray, blend: np.ndarray, solid_face: np.nd
     for fs in region_faces:
         if not base[fs[0]] and _sticks_out(g, fs, p.blend_min_curvature, blend, ratio=p.saddle_convex_ratio):
             protruding[fs] = True
-    link = _blend_links(g, side, region, feature_side & ~blend & ~base, protruding) & ~seam
+    link = _blend_links(g, side, region, feature_side & ~blend & ~base, protruding, wall) & ~seam
     comp = _split_touching(g, feature_side & ~base, region, protruding, blend, p, link)
     groups = [np.flatnonzero(comp == c) for c in dict.fromkeys(comp.tolist()) if c >= 0]
     rejected: list[tuple[tuple[int, ...], float, str]] = []
@@ -593,7 +820,7 @@ def _group(g: FaceGraph, base0: np.ndarray, blend: np.ndarray, solid_face: np.nd
         ext = group_extent(g, fs)
         nums = tuple(int(i) + 1 for i in fs)
         reason = None
-        if not p.min_size_mm <= ext <= max_size:
+        if not p.min_size_mm <= ext <= max_size or g.area[fs].sum() < p.min_area_factor * p.min_size_mm ** 2:
             reason = "size"
         elif not _sticks_out(g, fs, p.blend_min_curvature, blend, ratio=p.saddle_convex_ratio):
             reason = "depression"  # a pocket floor, a blind hole: nothing convex, so nothing protrudes
@@ -627,6 +854,11 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     p.check()
     g = graph if graph is not None else build_face_graph(part, smooth_deg=p.smooth_deg)
     n = g.n_faces
+    # the smallest feature scales down with a part smaller than the CAD scale it was set for (a file
+    # whose unit was lost: a 5 mm link rod)
+    part_ext = group_extent(g, np.flatnonzero(g.solid >= 0))
+    if 0 < part_ext < p.small_part_mm:
+        p = replace(p, min_size_mm=p.min_size_mm * part_ext / p.small_part_mm)
     fext = face_extents(g)
     in_solid = g.solid >= 0  # free faces (construction surfaces, PMI) are never features
     blend = _blend_faces(g, p.blend_min_curvature, fext, p.blend_min_turn_deg, p.saddle_convex_ratio) & in_solid
@@ -636,6 +868,9 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     a_, b_ = g.edges[:, 0], g.edges[:, 1]
     seam = (g.kind == SMOOTH) & ~np.isnan(g.plane[a_, 0]) & ~np.isnan(g.plane[b_, 0]) \
         & (np.abs(g.plane[a_] - g.plane[b_]).max(axis=1) < 1e-6 * (1 + np.abs(g.plane[a_, 3])))
+    # rule 3b: thin walls (ribs) are cut out of the region they are welded into by tangent rounds
+    wall = _thin_walls(g, solid_face, blend, p, fext)
+    seam |= (wall[a_] != wall[b_]) & ~blend[a_] & ~blend[b_]
     sharp_or_smooth = g.edges[(g.kind != CONCAVE) & ~seam] if len(g.edges) else g.edges
     region = _components(n, sharp_or_smooth, solid_face)
     convex_e = g.kind == CONVEX
@@ -657,10 +892,21 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
         ext = group_extent(g, fs)
         if ext > max_size or g.area[fs].sum() > p.body_area_fraction * solid_area[s]:
             base[fs] = True
-    for s in np.unique(region_solid):  # a solid with no such region: its largest region is the body
+    contacts = _region_contacts(g, region)
+    region_ids = [int(region[fs[0]]) for fs in region_faces]
+    for s in np.unique(region_solid):  # a solid with no such region: the region carrying most others
         cand = np.flatnonzero(region_solid == s)
         if not any(base[region_faces[c][0]] for c in cand):
-            base[region_faces[cand[np.argmax(region_area[cand])]]] = True  # argmax: first on ties
+            best = max(cand, key=lambda c: (len(contacts[region_ids[c]]), region_area[c], -c))
+            base[region_faces[best]] = True
+    # a surface cut apart by a rib standing across it (a funnel between its webs): regions on one
+    # analytic surface with no convex edge of their own that both touch one thin wall are the body
+    ribs = set(np.unique(region[(wall > 0) & (region >= 0)]).tolist())
+    for regs in _split_surfaces(g, region, solid_face & ~protrudes, tol_mm=0.01):
+        for k, r in enumerate(regs):
+            split = [q for q in regs[k + 1:] if contacts[r] & contacts[q] & ribs]
+            if split:
+                base[np.isin(region, [r] + split)] = True
     base |= _on_base_surface(g, base, solid_face & ~base & ~protrudes, tol_mm=0.01)  # CAD precision
 
     # rules 5-6, then peel: a group as big as a good share of its solid (or as wide as it, over several
@@ -668,9 +914,8 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     # touches most others (the shell carries the features; a feature touches little but its base) joins
     # the body and the grouping is redone, until every group is smaller than what it stands on
     solid_ext = {int(s): group_extent(g, np.flatnonzero(g.solid == s)) for s in solid_area}
-    contacts = _region_contacts(g, region)
     while True:
-        base_full, kept, rejected = _group(g, base, blend, solid_face, region, region_faces, p, max_size, seam)
+        base_full, kept, rejected = _group(g, base, blend, solid_face, region, region_faces, p, max_size, seam, wall)
         peel = []
         for fs in kept:
             s = int(g.solid[fs[0]])
@@ -690,7 +935,11 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     free = in_solid.copy()
     for fs in kept:
         free[fs] = False
-    for fs in _axial_bosses(g, free, blend, p, base):
+    bosses = _axial_bosses(g, free, blend, p, base, held=in_solid & ~free)
+    if bosses:  # foot fillets a boss claimed leave the feature that held them
+        claimed = np.concatenate(bosses)
+        kept = [k for k in (np.setdiff1d(fs, claimed) for fs in kept) if len(k)]
+    for fs in bosses:
         kept.append(fs)
         base[fs] = False
     kept.sort(key=lambda fs: int(fs[0]))  # numbered by smallest face
