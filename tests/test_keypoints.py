@@ -95,7 +95,7 @@ def test_describe_shapes_and_timings() -> None:
     assert np.allclose(d.keypoint_xyz, v[d.keypoints])
     assert d.pfh.shape == (k, 375) and np.allclose(d.pfh.sum(axis=1), 1.0)
     assert d.th.shape == (50,) and np.isclose(d.th.sum(), 1.0)
-    assert set(d.timings) == {"keypoints", "pfh", "th", "shape"}
+    assert set(d.timings) == {"keypoints", "pfh", "th", "shape", "casting"}
     d2 = describe(_mesh(v, t, n), p)
     assert np.array_equal(d.keypoints, d2.keypoints) and np.array_equal(d.pfh, d2.pfh)
     assert np.array_equal(d.th, d2.th)
