@@ -143,13 +143,14 @@ class Params:
     casting_wall_deg: float = 30.0
     # chosen by nested cross-validation on the training data only (benchmarks/select_classifier.py,
     # docs/evaluation/classifier-selection): gradient boosting on the vector with the casting block
-    # scored 0.951 on the outer folds, the k-NN 0.900, the previous [BoF | TH | 2 shape] k-NN 0.865
+    # scored 0.944 on the outer folds, the k-NN 0.900, the previous [BoF | TH | 2 shape] k-NN 0.893;
+    # learning rate 0.2 from the inner procedure on all the training data
     casting_weight: float = 1.0
     classifier: str = "gradient-boosting"
     n_estimators: int = 200
     max_features: float = 0.0
     svm_c: float = 10.0
-    learning_rate: float = 0.05
+    learning_rate: float = 0.2
 
     def __post_init__(self) -> None:
         # enums given by value ("air") become members; anything else is refused with one line
