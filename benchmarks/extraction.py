@@ -22,6 +22,7 @@ benchmark chooses a setting: it measures the shipped defaults of :class:`ffc_cad
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import platform
 import sys
@@ -149,6 +150,14 @@ def _dataset(root: Path, seed: int, parts: int) -> Path:
     return out
 
 
+def _synth_hash() -> str:
+    """Short SHA-256 of the generator's source (``ffc_cad/synth/*.py``)."""
+    h = hashlib.sha256()
+    for f in sorted((REPO / "ffc_cad" / "synth").glob("*.py")):
+        h.update(f.name.encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()[:12]
+
+
 def score_generated(data: Path, seeds: list[int], parts: int) -> dict[str, Any]:
     """Precision and recall on ``ffc synth`` parts (complete ground truth)."""
     rows = []
@@ -239,7 +248,9 @@ def main(argv: list[str] | None = None) -> int:
     res["dev"] = score_dev_set(Path(args.dev), Path(args.steps))
     if res["dev"] is None:
         print(f"real development set: no *.features.json in {args.dev}, skipped")
-    res["generated"] = score_generated(Path(args.data), args.seeds, args.parts)
+    # the cached parts are those of the generator as it is now: a cache made by an older ffc_cad.synth
+    # (other kinds, other draws) must not be scored as if it were today's
+    res["generated"] = score_generated(Path(args.data) / f"synth-{_synth_hash()}", args.seeds, args.parts)
     steps = Path(args.steps)
     res["survey"] = survey(steps) if steps.is_dir() and not args.no_survey else []
     md = _markdown(res)

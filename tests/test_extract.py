@@ -156,8 +156,8 @@ def test_plain_block_has_no_feature() -> None:
 def test_synthetic_recall(tmp_path: Path) -> None:
     """Measured on 3 generated parts (seed 5, never used while tuning): recall and precision >= 0.85.
 
-    On 76 parts (seeds 11, 22, 33, 44, 55) the benchmark measured precision 0.997 and recall 1.0; 0.85
-    allows one miss here.
+    The benchmark (benchmarks/extraction.py, docs/benchmarks/extraction.md) scores 40 parts of seeds
+    11-55; 0.85 allows one miss here.
     """
     from ffc_cad.synth import generate_dataset
 
