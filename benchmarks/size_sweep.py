@@ -29,7 +29,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 SIZES_MM = (20, 60, 150, 300)
-STAGES = ("read", "tessellate", "keypoints", "pfh", "th", "shape", "classify")
+STAGES = ("read", "tessellate", "keypoints", "pfh", "th", "shape", "casting", "classify")
 
 
 def boss_part(size: float, path: Path) -> None:
@@ -110,7 +110,7 @@ def time_feature(step: Path, faces: list[int], clf, params) -> dict:
     label = str(clf.decide(votes[None, :], vec)[0])
     t_cls = time.perf_counter() - t0
     cpu = time.process_time() - c0
-    st = {"read": t_read + t_prep, **{k: res.timings.get(k, 0.0) for k in STAGES[1:6]}, "classify": t_cls}
+    st = {"read": t_read + t_prep, **{k: res.timings.get(k, 0.0) for k in STAGES[1:-1]}, "classify": t_cls}
     return {"faces": len(faces), "area_mm2": job.area_mm2, "edge_mm": job.edge_mm, "n_vertices": res.n_vertices,
             "n_keypoints": int(len(res.descriptor.keypoints)), "label": label, "stages_s": st,
             "total_s": sum(st.values()), "cpu_s": cpu}
