@@ -134,6 +134,11 @@ def _components(n: int, edges: np.ndarray, keep: np.ndarray) -> np.ndarray:
     return lab
 
 
+def _solid_extents(g: FaceGraph) -> dict[int, float]:
+    """Extent (:func:`group_extent`) of every solid (or shell of a surface model) by its index."""
+    return {int(s): group_extent(g, np.flatnonzero(g.solid == s)) for s in np.unique(g.solid[g.solid >= 0])}
+
+
 def group_extent(graph: FaceGraph, faces: np.ndarray | list[int]) -> float:
     """Diameter (mm) of the boundary points of a face group (0-based indices); rotation-invariant.
 
@@ -425,7 +430,8 @@ def _coaxial(graph: FaceGraph, cand: np.ndarray, axis: np.ndarray, origin: np.nd
 
 
 def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractParams,
-                  base: np.ndarray, held: np.ndarray | None = None) -> list[np.ndarray]:
+                  base: np.ndarray, held: np.ndarray | None = None,
+                  solid_ext: dict[int, float] | None = None) -> list[np.ndarray]:
     """Rule 7: bosses found from their axis among faces the region rules left in the body.
 
     A seed is a convex (outward) cylinder or cone face. The boss is grown from it over shared edges: a
@@ -445,7 +451,7 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
 
     ``held``: (n,) faces of features the region rules found; a blend of revolution on the boss's axis
     among them (its foot fillet, taken by the rib that runs into it) is the boss's: the caller takes it
-    out of that feature.
+    out of that feature. ``solid_ext``: :func:`_solid_extents` of ``g`` (computed when None).
     """
     key = g.geometry
     e, kind = g.edges, g.kind
@@ -454,7 +460,7 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         nbr[a].append((b, k))
         nbr[b].append((a, k))
     taken = ~free
-    s_ext: dict[int, float] = {}
+    s_ext = _solid_extents(g) if solid_ext is None else solid_ext
     owner = np.full(g.n_faces, -1)  # which accepted boss holds a face
     out: list[np.ndarray] = []
     seeds = [i for i in range(g.n_faces) if free[i] and g.surface[i] in ("cylinder", "cone")
@@ -553,8 +559,6 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         # no area-fraction bound here: the axis already tells a boss from its base, and the hub of a
         # crank or a lever eye may hold a third of its solid's area; it must only be smaller than the rest
         ext = group_extent(g, fs)
-        if s_ext.get(int(g.solid[s])) is None:
-            s_ext[int(g.solid[s])] = group_extent(g, np.flatnonzero(g.solid == g.solid[s]))
         # ... and narrower than its solid: a skin of revolution as wide as the part (a funnel) is the body
         if not p.min_size_mm <= ext <= max_size or area >= g.area[rest].sum() \
                 or area < p.min_area_factor * p.min_size_mm ** 2 \
@@ -590,7 +594,7 @@ def _floor_keys(g: FaceGraph, face: int, group: set[int], blend: np.ndarray,
 
 
 def _thin_walls(g: FaceGraph, cand: np.ndarray, blend: np.ndarray, p: "ExtractParams",
-                ext: np.ndarray | None = None) -> np.ndarray:
+                ext: np.ndarray | None = None, solid_ext: dict[int, float] | None = None) -> np.ndarray:
     """(n,) faces of ribs found as thin walls (rule 3b), 0 where none; each rib has its own number >= 1.
 
     A rib is a wall between two opposite planar faces (antiparallel outward normals, the material between
@@ -601,7 +605,8 @@ def _thin_walls(g: FaceGraph, cand: np.ndarray, blend: np.ndarray, p: "ExtractPa
     boss on its outside is no floor). The rib is the two faces and every face connected to them
     whose boundary lies within the slab between their planes (the top, its rounds, the end); it must be
     narrower than [body_extent_fraction] of its solid, so that a plate or a flange (a slab as wide as
-    its part) is never one.
+    its part) is never one. ``ext``: :func:`face_extents`, ``solid_ext``: :func:`_solid_extents` of ``g``
+    (computed when None).
     """
     n, e = g.n_faces, g.edges
     out = np.zeros(n, int)
@@ -620,7 +625,7 @@ def _thin_walls(g: FaceGraph, cand: np.ndarray, blend: np.ndarray, p: "ExtractPa
         nbr[x].append((y, k))
         nbr[y].append((x, k))
     ext = face_extents(g) if ext is None else ext  # (n,) extent of each face
-    solid_ext: dict[int, float] = {}
+    solid_ext = _solid_extents(g) if solid_ext is None else solid_ext
     N, D = g.plane[P, :3], g.plane[P, 3]
     anti = (N @ N.T) < -1 + 1e-6
     # n_i . x = d_i and -n_i . x = d_j: the distance is d_i + d_j, positive with the material between
@@ -664,10 +669,7 @@ def _thin_walls(g: FaceGraph, cand: np.ndarray, blend: np.ndarray, p: "ExtractPa
         floors = [_floor_keys(g, w, group, blend, nbr) for w in (int(i), int(j))]
         if not floors[0] & floors[1]:
             continue
-        s = int(g.solid[i])
-        if s not in solid_ext:
-            solid_ext[s] = group_extent(g, np.flatnonzero(g.solid == s))
-        if group_extent(g, fs) > p.body_extent_fraction * solid_ext[s]:
+        if group_extent(g, fs) > p.body_extent_fraction * solid_ext[int(g.solid[i])]:
             continue
         rib += 1
         out[fs] = rib
@@ -869,7 +871,8 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     seam = (g.kind == SMOOTH) & ~np.isnan(g.plane[a_, 0]) & ~np.isnan(g.plane[b_, 0]) \
         & (np.abs(g.plane[a_] - g.plane[b_]).max(axis=1) < 1e-6 * (1 + np.abs(g.plane[a_, 3])))
     # rule 3b: thin walls (ribs) are cut out of the region they are welded into by tangent rounds
-    wall = _thin_walls(g, solid_face, blend, p, fext)
+    solid_ext = _solid_extents(g)
+    wall = _thin_walls(g, solid_face, blend, p, fext, solid_ext)
     seam |= (wall[a_] != wall[b_]) & ~blend[a_] & ~blend[b_]
     sharp_or_smooth = g.edges[(g.kind != CONCAVE) & ~seam] if len(g.edges) else g.edges
     region = _components(n, sharp_or_smooth, solid_face)
@@ -913,7 +916,6 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     # regions) is the body of a shell whose skins the concave edges cut into regions; the region that
     # touches most others (the shell carries the features; a feature touches little but its base) joins
     # the body and the grouping is redone, until every group is smaller than what it stands on
-    solid_ext = {int(s): group_extent(g, np.flatnonzero(g.solid == s)) for s in solid_area}
     while True:
         base_full, kept, rejected = _group(g, base, blend, solid_face, region, region_faces, p, max_size, seam, wall)
         peel = []
@@ -935,7 +937,7 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     free = in_solid.copy()
     for fs in kept:
         free[fs] = False
-    bosses = _axial_bosses(g, free, blend, p, base, held=in_solid & ~free)
+    bosses = _axial_bosses(g, free, blend, p, base, held=in_solid & ~free, solid_ext=solid_ext)
     if bosses:  # foot fillets a boss claimed leave the feature that held them
         claimed = np.concatenate(bosses)
         kept = [k for k in (np.setdiff1d(fs, claimed) for fs in kept) if len(k)]
