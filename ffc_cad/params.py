@@ -252,7 +252,8 @@ _INT_MIN: dict[str, int] = {
 _FLOAT_MIN: dict[str, tuple[float, bool]] = {
     "target_edge_mm": (0.0, True), "pfh_radius_mm": (0.0, True), "th_max_mm": (0.0, True),
     "kmeans_tol": (0.0, False), "casting_wall_deg": (0.0, True), "casting_weight": (0.0, False),
-    "max_features": (0.0, False), "svm_c": (0.0, True), "learning_rate": (0.0, True), "th_weight": (0.0, False), "shape_weight": (0.0, False), "bof_weight": (0.0, False),
+    "max_features": (0.0, False), "svm_c": (0.0, True), "learning_rate": (0.0, True), "th_weight": (0.0, False),
+    "shape_weight": (0.0, False), "bof_weight": (0.0, False),
     "abstain_below": (0.0, False),
 }
 _SEED_MAX = 2**32 - 1  # numpy / scikit-learn random states

@@ -81,15 +81,15 @@ def from_descriptors(descriptors: Sequence[Any], labels: Sequence[str], ids: Seq
         th=np.vstack([np.asarray(d.th, dtype=np.float64).ravel() for d in descriptors]) if len(descriptors) else np.zeros((0, 0)),
         keypoint_xyz=[np.asarray(getattr(d, "keypoint_xyz", np.zeros((0, 3))), dtype=np.float64) for d in descriptors],
         timings=[{k: float(v) for k, v in dict(getattr(d, "timings", {}) or {}).items()} for d in descriptors],
-        shape=_stack_shape(descriptors),
-        casting=_stack_shape(descriptors, "casting"),
+        shape=_stack_block(descriptors, "shape"),
+        casting=_stack_block(descriptors, "casting"),
         descriptors=list(descriptors),
         meshes=None if meshes is None else list(meshes),
         extra=dict(extra or {}),
     )
 
 
-def _stack_shape(descriptors: Sequence[Any], name: str = "shape") -> np.ndarray | None:
+def _stack_block(descriptors: Sequence[Any], name: str) -> np.ndarray | None:
     blocks = [getattr(d, name, None) for d in descriptors]
     if not blocks or any(b is None for b in blocks):
         return None

@@ -33,12 +33,12 @@ from ffc_cad.evaluation.runner import json_safe
 from ffc_cad.evaluation.vectors import fold_bof_vectors
 from ffc_cad.learning.classifier import FeatureClassifier
 from ffc_cad.learning.vectors import combined_vectors
-from ffc_cad.params import Params
+from ffc_cad.params import LEARNERS, Params
 
 __all__ = ["Candidate", "FAMILIES", "candidates", "part_groups", "grouped_folds", "nested_selection"]
 
 #: learner families in order of preference on a tie (the paper's k-NN first)
-FAMILIES: tuple[str, ...] = ("knn", "random-forest", "svm", "gradient-boosting")
+FAMILIES: tuple[str, ...] = LEARNERS
 
 #: per family: the hyper-parameter grid and the casting-block weights tried (0: without the block).
 #: Trees and the standardised SVM do not see a block's weight, only whether it is there.

@@ -14,16 +14,14 @@ from dataclasses import fields
 
 import numpy as np
 
-from ffc_cad.descriptors.casting import N_CASTING
-from ffc_cad.descriptors.proportions import N_PROPORTIONS
 from ffc_cad.learning.classifier import FeatureClassifier
-from ffc_cad.params import Params
+from ffc_cad.learning.vectors import block_layout
+from ffc_cad.params import CLASSIFIER_FIELDS, Params
 
 __all__ = ["RECIPE_FIELDS", "with_recipe"]
 
-#: the fields that :func:`with_recipe` may change
-RECIPE_FIELDS: tuple[str, ...] = ("k_neighbors", "bof_weight", "th_weight", "shape_weight", "casting_weight",
-                                  "classifier", "n_estimators", "max_features", "svm_c", "learning_rate")
+#: the fields that :func:`with_recipe` may change: the classifier's, except the codebook's (N_w, restarts)
+RECIPE_FIELDS: tuple[str, ...] = tuple(f for f in CLASSIFIER_FIELDS if f not in ("n_words", "codebook_n_init"))
 
 
 def with_recipe(clf: FeatureClassifier, params: Params) -> FeatureClassifier:
@@ -44,11 +42,8 @@ def with_recipe(clf: FeatureClassifier, params: Params) -> FeatureClassifier:
                and getattr(old, f.name) != getattr(params, f.name)]
     if changed:
         raise ValueError(f"{', '.join(changed)} change the descriptors or the codebook: retrain with ffc train")
-    widths = (old.n_words, old.th_bins, old.orient_bins + N_PROPORTIONS, N_CASTING)
     blocks, start = [], 0
-    for w_old, w_new, n, name in zip((old.bof_weight, old.th_weight, old.shape_weight, old.casting_weight),
-                                     (params.bof_weight, params.th_weight, params.shape_weight, params.casting_weight),
-                                     widths, ("BoF", "TH", "shape", "casting")):
+    for (name, w_old, n), (_, w_new, _) in zip(block_layout(old), block_layout(params)):
         if not w_old:
             if w_new:
                 raise ValueError(f"the model has no {name} block: retrain with ffc train")

@@ -8,7 +8,10 @@ from ffc_cad.descriptors.casting import N_CASTING
 from ffc_cad.descriptors.proportions import N_PROPORTIONS
 from ffc_cad.params import Params
 
-__all__ = ["combined_vectors", "vector_width"]
+__all__ = ["BLOCKS", "block_layout", "combined_vectors", "vector_width"]
+
+#: the blocks of the combined vector, in order
+BLOCKS: tuple[str, ...] = ("BoF", "TH", "shape", "casting")
 
 
 def combined_vectors(params: Params, bof: np.ndarray, th: np.ndarray, shape: np.ndarray | None = None,
@@ -46,8 +49,13 @@ def combined_vectors(params: Params, bof: np.ndarray, th: np.ndarray, shape: np.
     return np.hstack(blocks)
 
 
+def block_layout(params: Params) -> list[tuple[str, float, int]]:
+    """(name, weight, columns) of every block of :data:`BLOCKS` under ``params``, weight 0 included."""
+    return [("BoF", params.bof_weight, params.n_words), ("TH", params.th_weight, params.th_bins),
+            ("shape", params.shape_weight, params.orient_bins + N_PROPORTIONS),
+            ("casting", params.casting_weight, N_CASTING)]
+
+
 def vector_width(params: Params) -> int:
     """Columns of :func:`combined_vectors` under ``params`` (blocks of weight 0 are left out)."""
-    widths = ((params.bof_weight, params.n_words), (params.th_weight, params.th_bins),
-              (params.shape_weight, params.orient_bins + N_PROPORTIONS), (params.casting_weight, N_CASTING))
-    return sum(n for w, n in widths if w)
+    return sum(n for _, w, n in block_layout(params) if w)
