@@ -16,6 +16,7 @@ from ffc_cad.featuremap import Feature, load_feature_map, save_feature_map
 from ffc_cad.synth import Family, FeatureKind, Label, generate_dataset
 from ffc_cad.synth import dataset as ds
 from ffc_cad.synth.bosses import BOSS_KINDS, build_boss
+from ffc_cad.synth.attempt import feature_envelopes
 from ffc_cad.synth.history import HistoryError
 from ffc_cad.synth.labels import Envelope, check_labels
 from ffc_cad.synth.others import OTHER_KINDS, build_other
@@ -30,10 +31,7 @@ def _envelopes(out: Path, seed: int) -> list[tuple[dict, dict[str, Envelope]]]:
     result = []
     for i, rec in enumerate(man["records"]):
         built = ds.make_part(rec["family"], seed, i, rec["requested"], rec["attempt"])
-        envs = {}
-        for fid, k in zip(rec["kinds"], sorted(built.feature_faces())):
-            envs[fid] = Envelope(built.envelope(k), float(built.features[k - 1].spec.params.get("base_fillet", 0.0)))
-        result.append((rec, envs))
+        result.append((rec, feature_envelopes(built)))
     return result
 
 

@@ -14,7 +14,7 @@ from OCP.BRepCheck import BRepCheck_Analyzer
 
 from ffc_cad.synth import Family, FeatureKind, generate_dataset
 from ffc_cad.synth import dataset as ds
-from ffc_cad.synth.attempt import feature_kinds, write_part
+from ffc_cad.synth.attempt import feature_envelopes, write_part
 from ffc_cad.synth.casting import (
     CASTING_BOSS_KINDS,
     CASTING_OTHER_KINDS,
@@ -23,7 +23,7 @@ from ffc_cad.synth.casting import (
     build_wall_boss,
 )
 from ffc_cad.synth.history import HistoryError
-from ffc_cad.synth.labels import Envelope, check_labels
+from ffc_cad.synth.labels import check_labels
 from ffc_cad.synth.shapes import SiteInfo
 
 ALL = CASTING_BOSS_KINDS + CASTING_RIB_KINDS + CASTING_OTHER_KINDS
@@ -265,9 +265,7 @@ def test_housing_parts_pass_the_label_check_and_repeat(tmp_path: Path) -> None:
     man = json.loads((a / "manifest.json").read_text())
     for i, rec in enumerate(man["records"]):
         built = ds.make_part(rec["family"], 11, i, rec["requested"], rec["attempt"])
-        envs = {fid: Envelope(built.envelope(k), float(built.features[k - 1].spec.params.get("base_fillet", 0.0)))
-                for fid, k in zip(rec["kinds"], sorted(built.feature_faces()))}
-        assert check_labels(a / rec["step"], a / rec["features"], envs) == [], rec["kinds"]
+        assert check_labels(a / rec["step"], a / rec["features"], feature_envelopes(built)) == [], rec["kinds"]
 
 
 def test_rib_ending_in_a_boss_touches_it_and_labels_pass(tmp_path: Path) -> None:
@@ -286,9 +284,6 @@ def test_rib_ending_in_a_boss_touches_it_and_labels_pass(tmp_path: Path) -> None
         assert (boss.solid & rib.solid).volume > 0  # buried in the boss
         assert rib.spec.params["height"] < boss.spec.params["height"]
         write_part(built, tmp_path, "pair")
-        ids = feature_kinds(built)
-        envs = {fid: Envelope(built.envelope(k), float(built.features[k - 1].spec.params.get("base_fillet", 0.0)))
-                for fid, k in zip(ids, sorted(built.feature_faces()))}
-        assert check_labels(tmp_path / "pair.step", tmp_path / "pair.features.json", envs) == []
+        assert check_labels(tmp_path / "pair.step", tmp_path / "pair.features.json", feature_envelopes(built)) == []
         return
     pytest.fail("no rib-to-boss pair in 30 seeds")

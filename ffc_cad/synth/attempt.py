@@ -20,7 +20,7 @@ from ffc_cad.synth.labels import Envelope, check_labels
 from ffc_cad.synth.stepio import match_faces, write_step
 from ffc_cad.synth.types import Family, Label
 
-__all__ = ["part_rng", "attempt_part", "write_part", "label_problems", "feature_kinds", "feature_params"]
+__all__ = ["part_rng", "attempt_part", "write_part", "feature_envelopes", "label_problems", "feature_kinds", "feature_params"]
 
 
 def part_rng(seed: int, index: int, attempt: int) -> np.random.Generator:
@@ -58,12 +58,16 @@ def attempt_part(family: Family, seed: int, index: int, attempt: int, want: list
                   "params": feature_params(built)}
 
 
+def feature_envelopes(built: BuiltPart) -> dict[str, Envelope]:
+    """Feature id (as in the map) -> its solid and base-fillet allowance, for :func:`check_labels`."""
+    return {fid: Envelope(built.envelope(k), float(built.features[k - 1].spec.params.get("base_fillet", 0.0)))
+            for fid, k in zip(feature_kinds(built), sorted(built.feature_faces()))}
+
+
 def label_problems(built: BuiltPart, out: Path, stem: str) -> list[str]:
     """The written part and map checked against the features' solids (:func:`ffc_cad.synth.labels.check_labels`):
     every labelled face lies on its feature, no unlabelled face lies on one."""
-    envs = {fid: Envelope(built.envelope(k), float(built.features[k - 1].spec.params.get("base_fillet", 0.0)))
-            for fid, k in zip(feature_kinds(built), sorted(built.feature_faces()))}
-    return check_labels(out / f"{stem}.step", out / f"{stem}.features.json", envs)
+    return check_labels(out / f"{stem}.step", out / f"{stem}.features.json", feature_envelopes(built))
 
 
 def feature_kinds(built: BuiltPart) -> dict[str, str]:
