@@ -22,7 +22,6 @@ benchmark chooses a setting: it measures the shipped defaults of :class:`ffc_cad
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import platform
 import sys
@@ -152,10 +151,9 @@ def _dataset(root: Path, seed: int, parts: int) -> Path:
 
 def _synth_hash() -> str:
     """Short SHA-256 of the generator's source (``ffc_cad/synth/*.py``)."""
-    h = hashlib.sha256()
-    for f in sorted((REPO / "ffc_cad" / "synth").glob("*.py")):
-        h.update(f.name.encode() + b"\0" + f.read_bytes())
-    return h.hexdigest()[:12]
+    from ffc_cad.evaluation.cache import source_hash
+
+    return source_hash(*sorted((REPO / "ffc_cad" / "synth").glob("*.py")))[:12]
 
 
 def score_generated(data: Path, seeds: list[int], parts: int) -> dict[str, Any]:
