@@ -3,7 +3,7 @@
 Usage::
 
     python benchmarks/extraction.py [--dev benchmarks/realparts] [--steps ../shared/realparts]
-        [--parts 8] [--seeds 11 22 33 44 55] [--data DIR] [--out docs/benchmarks/extraction]
+        [--parts 8] [--seeds 11 22 33 44 55] [--data DIR] [--independent DIR ...] [--out docs/benchmarks/extraction]
 
 * **Real development set** (``--dev``): every ``*.features.json`` there is a hand-labelled map of a real
   part (its ``part`` path relative to the JSON; when that file is missing, the part of the same name in
@@ -13,6 +13,10 @@ Usage::
 * **Generated parts**: for each seed a dataset of ``--parts`` parts made by :func:`ffc_cad.synth.generate_dataset`
   (into ``DIR/seed-<seed>``, reused when there); the ground truth is complete, so precision = proposals
   matching a true feature / all proposals, recall = true features found / all true features.
+* **Independent generators** (``--independent``, default ``benchmarks/holdout/parts``,
+  ``benchmarks/holdout2/parts`` and ``benchmarks/holdout3/parts``): parts of the generators written apart
+  from ``ffc synth`` for the classifier's hold-out tests, with complete maps: precision and recall as for
+  generated parts.
 * **Survey**: every STEP file in ``--steps``: faces, proposals, seconds; a part with no proposal is flagged.
 
 ``--out PREFIX`` writes ``PREFIX.json`` (all numbers) and ``PREFIX.md`` (the tables). Nothing in this
@@ -37,7 +41,8 @@ from ffc_cad.cad.reader import load_part
 from ffc_cad.errors import InputError
 from ffc_cad.featuremap import Feature, load_feature_map
 
-__all__ = ["iou", "match_features", "score_part", "score_dev_set", "score_generated", "survey", "main"]
+__all__ = ["iou", "match_features", "score_part", "score_dev_set", "score_generated", "score_independent", "survey",
+           "main"]
 
 IOU_MIN = 0.5
 REPO = Path(__file__).resolve().parents[1]
@@ -168,6 +173,20 @@ def score_generated(data: Path, seeds: list[int], parts: int) -> dict[str, Any]:
     return {"seeds": seeds, "parts_per_seed": parts, "rows": rows, "total": _totals(rows)}
 
 
+def score_independent(folders: list[Path]) -> list[dict[str, Any]]:
+    """Precision and recall on the parts of generators written apart from ``ffc synth`` (complete ground
+    truth: every protrusion they build is labelled), one entry per folder that holds maps."""
+    out = []
+    for folder in folders:
+        maps = sorted(folder.glob("*.features.json")) if folder.is_dir() else []
+        if not maps:
+            continue
+        rows = [score_part(m.part_path(), m.features) for m in map(load_feature_map, maps)]
+        shown = folder.resolve().relative_to(REPO) if folder.resolve().is_relative_to(REPO) else folder
+        out.append({"folder": str(shown), "rows": rows, "total": _totals(rows)})
+    return out
+
+
 def survey(steps: Path) -> list[dict[str, Any]]:
     """Every part file in ``steps``: faces, proposals, seconds (or why it could not be read)."""
     out = []
@@ -215,6 +234,18 @@ def _markdown(res: dict[str, Any]) -> str:
               f"{gen['precision']:.3f}** ({gen['found_hit']}/{gen['n_found']}), recall {gen['recall']:.3f} "
               f"({gen['true_hit']}/{gen['n_true']}), exact face sets {gen['exact']}/{gen['n_true']}; "
               f"seconds per part mean {gen['seconds_mean']}, max {gen['seconds_max']}.", ""]
+    if res.get("independent"):
+        lines += ["## Parts of the independent generators", "",
+                  "Written apart from `ffc synth` for the classifier's hold-out tests (every protrusion they build is "
+                  "labelled, so precision is measured). One rule was written after looking at them: a thin-wall rib "
+                  "owns its top (holdout2's zigzag ribs came out cut into their straight stretches: precision 0.925 "
+                  "before it); holdout3 was added after the rules were written.", "",
+                  "| folder | parts | precision | recall | exact face sets |", "|---|---|---|---|---|"]
+        for ind in res["independent"]:
+            t = ind["total"]
+            lines.append(f"| {ind['folder']} | {t['parts']} | **{t['precision']:.3f}** ({t['found_hit']}/{t['n_found']}) | "
+                         f"{t['recall']:.3f} ({t['true_hit']}/{t['n_true']}) | {t['exact']}/{t['n_true']} |")
+        lines.append("")
     if res.get("survey"):
         lines += ["## All parts in the shared folder", "", "| part | faces | proposals | largest (faces) | s |",
                   "|---|---|---|---|---|"]
@@ -238,17 +269,23 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--parts", type=int, default=8, help="generated parts per seed")
     ap.add_argument("--seeds", type=int, nargs="+", default=[11, 22, 33, 44, 55])
     ap.add_argument("--data", default="/tmp/ffc-extraction-bench", help="where generated parts are cached")
+    ap.add_argument("--independent", nargs="*", default=[str(REPO / "benchmarks" / "holdout" / "parts"),
+                                                          str(REPO / "benchmarks" / "holdout2" / "parts"),
+                                                          str(REPO / "benchmarks" / "holdout3" / "parts")],
+                    help="folders of parts with complete maps from generators other than ffc synth")
     ap.add_argument("--out", help="write OUT.json and OUT.md")
     ap.add_argument("--no-survey", action="store_true", help="skip the survey of all real parts")
+    ap.add_argument("--no-dev", action="store_true", help="skip the real development set")
     args = ap.parse_args(argv)
     res: dict[str, Any] = {"command": "python benchmarks/extraction.py " + " ".join(argv if argv is not None else sys.argv[1:]),
                            "machine": f"{platform.machine()}, {platform.python_version()}"}
-    res["dev"] = score_dev_set(Path(args.dev), Path(args.steps))
-    if res["dev"] is None:
+    res["dev"] = None if args.no_dev else score_dev_set(Path(args.dev), Path(args.steps))
+    if res["dev"] is None and not args.no_dev:
         print(f"real development set: no *.features.json in {args.dev}, skipped")
     # the cached parts are those of the generator as it is now: a cache made by an older ffc_cad.synth
     # (other kinds, other draws) must not be scored as if it were today's
     res["generated"] = score_generated(Path(args.data) / f"synth-{_synth_hash()}", args.seeds, args.parts)
+    res["independent"] = score_independent([Path(f) for f in args.independent])
     steps = Path(args.steps)
     res["survey"] = survey(steps) if steps.is_dir() and not args.no_survey else []
     md = _markdown(res)

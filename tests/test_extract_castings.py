@@ -128,3 +128,90 @@ def test_a_corner_sliver_is_no_feature() -> None:
     assert len(pad) == 5
     assert [tuple(sorted(f.faces)) for f in extract_features(cad)] == [tuple(sorted(pad))]
     assert len(extract_features(cad, min_area_factor=0.5)) == 2
+
+
+def _plate() -> bd.Part:
+    return bd.Pos(0, 0, -8) * bd.Box(200, 160, 8, align=_MIN)
+
+
+def _faces_above(part: CadPart, z: float, xy: tuple[float, float], r: float) -> set[int]:
+    return {int(row["name"][4:]) for row in face_table(part)
+            if row["centre_mm"][2] > z and math.dist(row["centre_mm"][:2], xy) < r}
+
+
+def test_stepped_pad_is_one_feature_but_a_boss_on_a_pad_is_not() -> None:
+    # three low steps stacked (a machining seat): one feature; a tall boss beside it on a pad: two
+    part = _plate() + bd.Pos(-50, 0, 0) * bd.Cylinder(30, 4, align=_MIN) + bd.Pos(-50, 0, 4) * bd.Cylinder(20, 3, align=_MIN) \
+        + bd.Pos(-50, 0, 7) * bd.Cylinder(11, 2.5, align=_MIN)
+    part = part + bd.Pos(50, 0, 0) * bd.Box(60, 60, 5, align=_MIN) + bd.Pos(50, 0, 5) * bd.Cylinder(8, 24, align=_MIN)
+    cad = CadPart.from_shape(part.wrapped)
+    found = {tuple(sorted(f.faces)) for f in extract_features(cad)}
+    steps = _faces_above(cad, 0.1, (-50, 0), 31)
+    boss = _faces_above(cad, 5.1, (50, 0), 9)
+    pad = _faces_above(cad, 0.1, (50, 0), 45) - boss
+    assert len(steps) == 6 and len(boss) == 2 and len(pad) == 5
+    assert found == {tuple(sorted(steps)), tuple(sorted(boss)), tuple(sorted(pad))}
+
+
+def _gusset(r_in: float, length: float, h_in: float, h_out: float, t: float, angle: float) -> bd.Part:
+    tri = bd.Polygon((r_in, 0), (r_in + length, 0), (r_in + length, h_out), (r_in, h_in), align=None)
+    return bd.Rot(0, 0, angle) * bd.extrude(bd.Plane.XZ * tri, t / 2, both=True)
+
+
+def test_gusseted_boss_is_one_feature_and_a_rib_into_a_boss_is_not() -> None:
+    # a screw boss braced by three triangular webs is one feature; a rib of constant height running
+    # into another boss, just as short, stays a feature of its own
+    screw = bd.Cylinder(8, 26, align=_MIN) + sum((_gusset(5, 14, 18, 1.5, 3, a) for a in (0, 120, 240)), bd.Part())
+    screw = screw - bd.Pos(0, 0, 6) * bd.Cylinder(3, 30, align=_MIN)
+    other = bd.Cylinder(8, 26, align=_MIN) + bd.Pos(12, 0, 0) * bd.Box(14, 3, 12, align=_MIN)
+    part = _plate() + bd.Pos(-50, 0, 0) * screw + bd.Pos(40, 0, 0) * other
+    cad = CadPart.from_shape(part.wrapped)
+    found = {tuple(sorted(f.faces)) for f in extract_features(cad)}
+    screw_faces = _faces_above(cad, 0.1, (-50, 0), 25)
+    rib = {int(r["name"][4:]) for r in face_table(cad) if r["centre_mm"][2] > 0.1 and r["centre_mm"][0] > 48.5}
+    boss = _faces_above(cad, 0.1, (40, 0), 30) - rib
+    assert len(screw_faces) >= 3 + 3 * 3 and len(rib) == 4 and len(boss) == 2  # side pieces, top, hole; webs
+    assert found == {tuple(sorted(screw_faces)), tuple(sorted(rib)), tuple(sorted(boss))}
+
+
+def test_kinked_rib_is_one_feature() -> None:
+    # a zigzag rib fused from three straight stretches (their tops one plane, split by seams): one rib
+    pts = [(-60.0, 0.0), (-20.0, 15.0), (20.0, -15.0), (60.0, 0.0)]
+    rib = bd.Part()
+    for (x0, y0), (x1, y1) in zip(pts, pts[1:]):
+        ln = math.hypot(x1 - x0, y1 - y0) + 3
+        rib = rib + bd.Pos((x0 + x1) / 2, (y0 + y1) / 2, 0) * bd.Rot(0, 0, math.degrees(math.atan2(y1 - y0, x1 - x0))) \
+            * bd.Box(ln, 3, 15, align=_MIN)
+    cad = CadPart.from_shape((_plate() + rib).wrapped)
+    want = {int(r["name"][4:]) for r in face_table(cad) if r["centre_mm"][2] > 0.1}
+    assert [tuple(sorted(f.faces)) for f in extract_features(cad)] == [tuple(sorted(want))]
+
+
+def test_both_eyes_of_a_link_heavier_than_its_arm_are_bosses() -> None:
+    # a forged link: two cored eyes joined by a slender arm holding less area than either eye: both eyes
+    # are bosses (not only the first one found)
+    eye = bd.Cylinder(10, 10) - bd.Cylinder(5, 12)
+    part = bd.Pos(-30, 0, 0) * eye + bd.Pos(30, 0, 0) * eye + bd.Box(44, 4, 4)
+    cad = CadPart.from_shape(part.wrapped)
+    rows = face_table(cad)
+    eyes = [{int(r["name"][4:]) for r in rows if math.dist(r["centre_mm"][:2], (x, 0)) < 10.5 and r["surface"] != "plane"
+             or (r["surface"] == "plane" and abs(abs(r["centre_mm"][2]) - 5) < 1e-6 and abs(r["centre_mm"][0] - x) < 11)}
+            for x in (-30, 30)]
+    assert all(len(e) == 4 for e in eyes)  # side, hole, two annular faces
+    want = {tuple(sorted(e)) for e in eyes}
+    assert want <= {tuple(sorted(f.faces)) for f in extract_features(cad)}
+    # without the rule an eye outweighs the body left without it (the other eye) and is dropped
+    assert len(want & {tuple(sorted(f.faces)) for f in extract_features(cad, eye_max_extent_fraction=0.0)}) < 2
+
+
+def test_stepped_boss_is_one_feature() -> None:
+    # a boss of two diameters (the upper step taller than half its width, so no low terrace) with a bore
+    # through both: one boss; the same upper step off the axis is a boss on a pad, two features
+    def stepped(dx: float) -> CadPart:
+        part = _plate() + bd.Cylinder(15, 10, align=_MIN) + bd.Pos(dx, 0, 10) * bd.Cylinder(7, 16, align=_MIN)
+        return CadPart.from_shape((part - bd.Pos(dx, 0, 4) * bd.Cylinder(3, 40, align=_MIN)).wrapped)
+
+    cad = stepped(0.0)
+    want = _faces_above(cad, 0.1, (0, 0), 16)
+    assert [tuple(sorted(f.faces)) for f in extract_features(cad)] == [tuple(sorted(want))]
+    assert len(extract_features(stepped(6.0))) == 2

@@ -22,7 +22,9 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
    each wall; a housing wall meets its floor from the inside only), are the walls of a rib. The rib is
    them and the faces connected to them that lie within the slab between their planes (top, rounds,
    end); narrower than [body_extent_fraction] of its solid (a plate or a flange is a slab as wide as its
-   part). It is cut out of its region and owns the blends along its foot before any other region.
+   part), and the walls must be joined within the slab and own their sharp rims (a wall pair whose top
+   runs on beyond the slab is one stretch of a kinked rib, not a rib). It is cut out of its region and
+   owns the blends along its foot before any other region.
 4. *Body*: the regions holding more than [body_area_fraction] of their solid's area (or wider than
    [max_size_mm], when set), plus faces on the same analytic surface as a body face unless their
    region protrudes (the floor inside a ring is the body split by the ring); a solid without such a
@@ -38,8 +40,14 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
    blended casting every blend is tangent to another). All other blends are the body's.
 6. *Features*: connected components of the remaining faces, split where two protrusions run into each
    other (concave edges sharper than [sharp_split_deg] between protruding regions; pieces that stick
-   out nowhere are merged back). A component is kept when its extent (diameter of its boundary points:
-   orientation-free) lies in [min_size_mm, max_size_mm] (the lower bound scaled by the part's extent
+   out nowhere are merged back), and joined again where the split cut one feature apart: a
+   protrusion touching nothing but another one and rising above the face it stands on by at most
+   [terrace_max_height_ratio] of its extent, or sharing the axis of its convex cylinder or cone side,
+   is a step of it (a stepped pad, a stepped boss; merged from the top down);
+   one touching only a boss and the body, within [boss_reach_other] radii of the boss's axis, whose
+   height falls away from the axis (outer third at most [gusset_max_end_height] of its height) is a
+   gusset of the boss (a rib running into a boss keeps its height and stays a feature). A component
+   is kept when its extent (diameter of its boundary points: orientation-free) lies in [min_size_mm, max_size_mm] (the lower bound scaled by the part's extent
    over [small_part_mm] on a smaller part: a file whose unit was lost) and its area is at least
    [min_area_factor] squares of [min_size_mm] (not a corner sliver), when it sticks out (a convex
    edge, or a convex face: a saddle counts when its convex curvature is [saddle_convex_ratio] of its
@@ -61,7 +69,9 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
    a foot (a concave edge out of it, or a concave fillet that is not its own bore: a plate's rounded
    corner round a screw hole has only the hole and its rim rounds, and stands on nothing), and when it
    is within the size bounds, smaller than the body left without it (not bounded by
-   [body_area_fraction]: the hub of a crank arm holds a third of it) and narrower than
+   [body_area_fraction]: the hub of a crank arm holds a third of it; a cored boss at most
+   [eye_max_extent_fraction] of its solid's extent wide may outweigh it: a link rod's eye and its
+   slender arm) and narrower than
    [body_extent_fraction] of its solid (a funnel is a skin of revolution, not a boss). Bosses that share
    a top merge (a lug with two eyes). Coaxiality uses [axis_tol_mm] (CAD precision).
 
@@ -327,12 +337,142 @@ def _split_touching(graph: FaceGraph, keep: np.ndarray, region: np.ndarray, prot
         if counts:
             parent[c] = min(counts, key=lambda k: (-counts[k], k))
     out = piece.copy()
-    for c, p in parent.items():
+    for c, q in parent.items():
         mask = piece == c
         # a component left whole gets one label, n + its component label: distinct from piece labels
-        out[mask] = n + int(whole[np.flatnonzero(mask)[0]]) if c in unsplit else p
+        out[mask] = n + int(whole[np.flatnonzero(mask)[0]]) if c in unsplit else q
     out[~keep] = -1
+    return _merge_terraces_and_braces(graph, out, p)
+
+
+def _piece_contacts(graph: FaceGraph, label: np.ndarray) -> dict[int, set[int]]:
+    """Per label (>= 0), the labels its faces meet across an edge (-1: a face outside every piece)."""
+    e = graph.edges
+    la, lb = label[e[:, 0]], label[e[:, 1]]
+    out: dict[int, set[int]] = {int(c): set() for c in np.unique(label[label >= 0])}
+    for x, y in zip(la[la != lb].tolist(), lb[la != lb].tolist()):
+        if x >= 0:
+            out[x].add(y)
+        if y >= 0:
+            out[y].add(x)
     return out
+
+
+def _faces_meeting(graph: FaceGraph, group: np.ndarray, other: np.ndarray, concave_only: bool = False) -> np.ndarray:
+    """The faces of ``group`` that share an edge (a concave one when ``concave_only``) with a face of ``other``."""
+    e = graph.edges
+    in_g = np.zeros(graph.n_faces, bool)
+    in_g[group] = True
+    in_o = np.zeros(graph.n_faces, bool)
+    in_o[other] = True
+    at = (in_g[e[:, 0]] & in_o[e[:, 1]]) | (in_o[e[:, 0]] & in_g[e[:, 1]])
+    if concave_only:
+        at &= graph.kind == CONCAVE
+    return np.unique(np.where(in_g[e[at, 0]], e[at, 0], e[at, 1]))
+
+
+def _terrace_of(graph: FaceGraph, up: np.ndarray, low: np.ndarray, p: "ExtractParams") -> bool:
+    """Whether protrusion ``up`` (faces) is a low step standing on protrusion ``low`` (a stepped pad).
+
+    ``up`` stands on a planar face of ``low`` (met at a concave edge) and rises above that plane by at
+    most [terrace_max_height_ratio] of its own extent.
+    """
+    floor = _faces_meeting(graph, low, up, concave_only=True)
+    floor = floor[~np.isnan(graph.plane[floor, 0])]
+    if not len(floor):
+        return False
+    f = int(floor[np.argmax(graph.area[floor])])
+    pts = np.vstack([graph.points[i] for i in up if len(graph.points[i])])
+    h = float((pts @ graph.plane[f, :3]).max() - graph.plane[f, 3])
+    return 0 < h <= p.terrace_max_height_ratio * group_extent(graph, up)
+
+
+def _coaxial_step_of(graph: FaceGraph, up: np.ndarray, low: np.ndarray, p: "ExtractParams") -> bool:
+    """Whether protrusion ``up`` (faces) is the upper step of a stepped boss ``low``: both hold a convex
+    cylinder or cone side, on one axis (to [axis_tol_mm])."""
+    key = graph.geometry
+
+    def axes(fs: np.ndarray) -> np.ndarray:
+        return np.array([key[i, :6] for i in fs if graph.surface[i] in ("cylinder", "cone") and key[i, 7] > 0
+                         and not np.isnan(key[i, 0])]).reshape(-1, 6)
+
+    a, b = axes(up), axes(low)
+    if not len(a) or not len(b):
+        return False
+    par = np.abs(a[:, None, :3] * b[None, :, :3]).sum(axis=2) > 1 - 1e-4
+    near = np.linalg.norm(a[:, None, 3:] - b[None, :, 3:], axis=2) < p.axis_tol_mm
+    return bool((par & near).any())
+
+
+def _brace_of(graph: FaceGraph, web: np.ndarray, boss: np.ndarray, p: "ExtractParams") -> bool:
+    """Whether protrusion ``web`` (faces) is a gusset of protrusion ``boss``: it runs into a convex
+    cylinder or cone side of ``boss``, lies within [boss_reach_other] of that side's radius of its axis,
+    and its height falls away from the axis (a triangular web: its outer third no higher than
+    [gusset_max_end_height] of its height; a rib running into the boss keeps its height).
+    """
+    key = graph.geometry
+    sides = [int(i) for i in _faces_meeting(graph, boss, web) if graph.surface[i] in ("cylinder", "cone") and key[i, 7] > 0
+             and len(graph.points[i])]
+    if not sides:
+        return False
+    s = max(sides, key=lambda i: (graph.area[i], -i))
+    axis, origin = key[s, :3], key[s, 3:6]
+    r = float(_axis_distance(graph.points[s], axis, origin).max())
+    wp = np.vstack([graph.points[i] for i in web if len(graph.points[i])])
+    bp = np.vstack([graph.points[i] for i in boss if len(graph.points[i])])
+    rad = _axis_distance(wp, axis, origin)
+    if r <= 0 or rad.max() > p.boss_reach_other * r:
+        return False
+    hw, hb = wp @ axis, bp @ axis
+    # "up" is the way the boss rises past the web: they share the floor at the other end
+    if abs(hw.min() - hb.min()) > abs(hw.max() - hb.max()):
+        hw, hb = -hw, -hb
+    hw = hw - hw.min()
+    top = hw.max()
+    if top <= 0 or top > hb.max() - hw.min() - hb.min() + p.axis_tol_mm:  # no higher than the boss
+        return False
+    outer = rad >= rad.min() + (2.0 / 3.0) * (rad.max() - rad.min())
+    return bool(hw[outer].max() <= p.gusset_max_end_height * top)
+
+
+def _merge_terraces_and_braces(graph: FaceGraph, label: np.ndarray, p: "ExtractParams") -> np.ndarray:
+    """Joins a protrusion to the one it belongs to, where the split at sharp concave junctions
+    (:func:`_split_touching`) cut one feature apart.
+
+    * A *terrace*: a protrusion that touches nothing but one other protrusion and stands on it as a low
+      step (:func:`_terrace_of`) is that protrusion's step (a stepped pad, a seat on a pad). Merged from
+      the top down, so that a stack of steps becomes one feature.
+    * A *stepped boss*: a protrusion that touches nothing but one other one and shares the axis of its
+      convex cylinder or cone side with it (:func:`_coaxial_step_of`) is the upper step of that boss.
+    * A *brace*: a protrusion that touches only one other protrusion and the body, and is a gusset of
+      it (:func:`_brace_of`), is part of that boss (a gusseted screw boss is one feature; a rib running
+      into a boss keeps its height, reaches further and stays a feature of its own).
+
+    Args:
+        graph: the face graph.
+        label: (n,) feature component per face, -1 outside.
+        p: the settings.
+
+    Returns:
+        (n,) the labels after merging.
+    """
+    out = label.copy()
+    while True:
+        contacts = _piece_contacts(graph, out)
+        merged = False
+        for c in sorted(contacts):
+            others = contacts[c] - {-1}
+            if len(others) != 1:
+                continue
+            (q,) = others
+            fc, fq = np.flatnonzero(out == c), np.flatnonzero(out == q)
+            if (-1 not in contacts[c] and (_terrace_of(graph, fc, fq, p) or _coaxial_step_of(graph, fc, fq, p))) \
+                    or _brace_of(graph, fc, fq, p):
+                out[fc] = q
+                merged = True
+                break
+        if not merged:
+            return out
 
 
 @dataclass(frozen=True)
@@ -371,6 +511,14 @@ class ExtractParams:
             boss standing against a wall is still more than half round; a convex fillet is a quarter).
         rib_max_thickness_ratio: two opposite planar faces are the walls of a rib (rule 3b) when their
             distance is at most this fraction of the smaller one's extent.
+        terrace_max_height_ratio: a protrusion standing only on another one is a step of it (a stepped
+            pad) when it rises above the face it stands on by at most this fraction of its own extent.
+        gusset_max_end_height: a protrusion running into a boss's side within ``boss_reach_other`` radii
+            of its axis is a gusset of the boss when its outer third is no higher than this fraction of
+            its height (a triangular web; a rib keeps its height).
+        eye_max_extent_fraction: an axial boss must hold less area than the body left without it,
+            unless it is cored and at most this fraction of its solid's extent wide (the eyes of a link rod
+            outweigh its slender arm).
         axis_tol_mm: coaxiality tolerance (CAD precision, not a feature size).
     """
 
@@ -389,6 +537,9 @@ class ExtractParams:
     boss_reach_other: float = 3.0
     boss_min_sweep_deg: float = 150.0
     rib_max_thickness_ratio: float = 0.1
+    terrace_max_height_ratio: float = 0.5
+    gusset_max_end_height: float = 0.6
+    eye_max_extent_fraction: float = 0.5
     axis_tol_mm: float = 0.05
 
     def check(self) -> None:
@@ -557,10 +708,12 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         rest = base & (g.solid == g.solid[s]) & ~inside & ~taken
         area = g.area[fs].sum()
         # no area-fraction bound here: the axis already tells a boss from its base, and the hub of a
-        # crank or a lever eye may hold a third of its solid's area; it must only be smaller than the rest
+        # crank or a lever eye may hold a third of its solid's area; it must only be smaller than the rest,
+        # or, cored, at most half as wide as its solid (the eye of a link rod outweighs its slender arm)
         ext = group_extent(g, fs)
+        heavy = area >= g.area[rest].sum() and not (cored and ext <= p.eye_max_extent_fraction * s_ext[int(g.solid[s])])
         # ... and narrower than its solid: a skin of revolution as wide as the part (a funnel) is the body
-        if not p.min_size_mm <= ext <= max_size or area >= g.area[rest].sum() \
+        if not p.min_size_mm <= ext <= max_size or heavy \
                 or area < p.min_area_factor * p.min_size_mm ** 2 \
                 or ext > p.body_extent_fraction * s_ext[int(g.solid[s])]:
             continue
@@ -662,6 +815,22 @@ def _thin_walls(g: FaceGraph, cand: np.ndarray, blend: np.ndarray, p: "ExtractPa
                 if h.min() >= lo - tol and h.max() <= hi + tol:
                     group.add(o)
                     stack.append(o)
+        # the walls are one rib only through faces of their own slab (a top, an end): two walls joined
+        # only by a top that runs on beyond them are a stretch of a longer, kinked rib, not a rib
+        reach, todo = {int(i)}, [int(i)]
+        while todo:
+            f = todo.pop()
+            for o, _ in nbr[f]:
+                if o in group and o not in reach:
+                    reach.add(o)
+                    todo.append(o)
+        if int(j) not in reach:
+            continue
+        # ... and its top is its own: a wall whose sharp rim is an edge of a face running on beyond the
+        # slab (the top of a kinked rib's next stretch) is a stretch of that rib
+        rim = (g.kind == CONVEX) & (np.isin(a, [i, j]) | np.isin(b, [i, j]))
+        if any(int(x) not in group or int(y) not in group for x, y in e[rim]):
+            continue
         fs = np.array(sorted(group))
         # both walls stand on one floor: a face (or faces of one analytic surface, the floor being split
         # by the rib) met at a concave edge or through a foot blend from each wall; a housing wall meets
