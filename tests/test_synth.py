@@ -217,3 +217,26 @@ def test_worker_reports_failures_and_keeps_serving(tmp_path: Path) -> None:
         assert status == "ok" and (tmp_path / "part_0001.step").is_file()
     finally:
         worker.close()
+
+
+def test_a_killed_attempt_leaves_no_temporary_file(tmp_path: Path) -> None:
+    # a helper process killed while writing a part (kernel crash or hang) cannot delete its temporary file;
+    # the next attempt must not leave it beside the dataset (a reader globbing *.step would take it)
+    from ffc_cad.synth import dataset as ds
+    from ffc_cad.synth.types import Family
+
+    class KilledOnce:
+        calls = 0
+
+        def run(self, *args):  # noqa: ANN002, ANN201
+            self.calls += 1
+            if self.calls == 1:
+                (tmp_path / ".part_0001.step.x1y2z3.step").write_text("half a STEP file")
+                (tmp_path / ".part_0001.features.json.q9.json").write_text("{")
+                return "failed", {"error": "the geometry kernel crashed or hung"}
+            return "ok", {"labels": {"boss": 1}, "missing": [], "kinds": {}}
+
+    worker = KilledOnce()
+    info = ds._build_and_write(worker, Family.PLATE, 1, 0, None, last=False, out=tmp_path, stem="part_0001")
+    assert info["attempt"] == 1 and worker.calls == 2
+    assert list(tmp_path.iterdir()) == []

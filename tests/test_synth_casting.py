@@ -287,3 +287,21 @@ def test_rib_ending_in_a_boss_touches_it_and_labels_pass(tmp_path: Path) -> None
         assert check_labels(tmp_path / "pair.step", tmp_path / "pair.features.json", feature_envelopes(built)) == []
         return
     pytest.fail("no rib-to-boss pair in 30 seeds")
+
+
+def test_ring_rib_is_an_open_thin_ring() -> None:
+    import build123d as bd
+
+    specs = _specs(FeatureKind.RIB_RING)
+    assert len(specs) >= 3
+    for spec in specs:
+        sec = spec.solid & (bd.Pos(0, 0, 0.5) * bd.Box(1000, 1000, 0.2))
+        assert len(sec.solids()) == 1  # one connected wall
+        pts = np.array([[v.X, v.Y] for v in sec.vertices()] +
+                       [[p.X, p.Y] for e in sec.edges() for p in (e.position_at(t) for t in np.linspace(0, 1, 25))])
+        rad = np.hypot(pts[:, 0], pts[:, 1])
+        # a ring: every point of the section between the inner and outer radius, thin against the radius
+        assert rad.max() - rad.min() < 0.5 * rad.mean(), spec.params
+        ang = np.sort(np.degrees(np.arctan2(pts[:, 1], pts[:, 0])))
+        gap = max(np.diff(ang).max(), 360.0 - (ang[-1] - ang[0]))
+        assert 30.0 <= gap <= 170.0, (gap, spec.params)  # open: a C, not a closed ring

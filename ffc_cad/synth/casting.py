@@ -21,7 +21,8 @@ __all__ = ["CASTING_BOSS_KINDS", "CASTING_RIB_KINDS", "CASTING_OTHER_KINDS", "bu
 
 CASTING_BOSS_KINDS = (FeatureKind.BOSS_GUSSETED, FeatureKind.BOSS_CORED, FeatureKind.BOSS_PATTERN,
                       FeatureKind.BOSS_SLOT, FeatureKind.BOSS_BORE)
-CASTING_RIB_KINDS = (FeatureKind.RIB_DRAFTED, FeatureKind.RIB_CROSS, FeatureKind.RIB_TEE, FeatureKind.RIB_NETWORK)
+CASTING_RIB_KINDS = (FeatureKind.RIB_DRAFTED, FeatureKind.RIB_CROSS, FeatureKind.RIB_TEE, FeatureKind.RIB_NETWORK,
+                     FeatureKind.RIB_RING)
 CASTING_OTHER_KINDS = (FeatureKind.OTHER_STEPPED, FeatureKind.OTHER_GLYPH, FeatureKind.OTHER_BLOCK)
 
 _UP = (bd.Align.CENTER, bd.Align.CENTER, bd.Align.MIN)
@@ -251,6 +252,36 @@ def _drafted_rib(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None
     return FeatureSpec(FeatureKind.RIB_DRAFTED, solid, length / 2, t / 2 + grow + bf + 0.5, bf, None, params)
 
 
+def _ring_rib(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    """An open ring wall (C-shaped, 200-320 deg round), drafted to 4 deg: a circumferential rib round a
+    bore or a seat; thin against its radius (radius >= 3 x thickness), so it is no cored boss."""
+    t, h, draft, top = _rib_section(rng, site, 4.0)
+    bf = _base_fillet(rng, 0.4, min(2.5, 0.6 * t))
+    r_max = site.space - t / 2 - bf - 1.0
+    r_min = max(8.0, 3.0 * t, 0.6 * h)
+    if r_max < r_min:
+        return None
+    r = feature_size(rng, r_min, min(r_max, 70.0))
+    sweep = float(rng.uniform(200.0, 320.0))
+    grow = site.embed * math.tan(math.radians(draft))
+    ro, ri = r + t / 2 + grow, r - t / 2 - grow
+    gap = math.radians(360.0 - sweep)
+    # the gap: a wedge from the centre, symmetric about +x
+    far = 2.0 * ro + 5.0
+    wedge = bd.Polygon((0, 0), (far * math.cos(gap / 2), far * math.sin(gap / 2)),
+                       (far * math.cos(gap / 2), -far * math.sin(gap / 2)), align=None)
+    sk = bd.Sketch() + bd.Circle(ro)
+    sk = sk - bd.Circle(ri) - wedge
+    solid = prism(sk, -site.embed, h + site.embed, draft)
+    ridge = "flat"
+    if rng.random() < 0.45 and top > 1.2:
+        solid, used = try_fillet(solid, top_edges(solid, 0.5, 0.5 * h), top * float(rng.uniform(0.25, 0.45)), 2)
+        ridge = "round" if used > 0 else "flat"
+    params = {"radius": r, "thickness": t, "top_width": top, "height": h, "sweep_deg": sweep, "draft_deg": draft,
+              "ridge": ridge, "base_fillet": bf}
+    return FeatureSpec(FeatureKind.RIB_RING, solid, 0.0, ro + bf + 0.5, bf, None, params)
+
+
 def _joined_ribs(kind: FeatureKind, rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     """Ribs that meet: a cross (X or +), a T, or a network of 2-3 parallel ribs tied by a cross rib."""
     t, h, draft, _top = _rib_section(rng, site, 4.0)
@@ -477,6 +508,7 @@ _BUILDERS = {
     FeatureKind.BOSS_SLOT: _slot,
     FeatureKind.BOSS_BORE: _bore,
     FeatureKind.RIB_DRAFTED: _drafted_rib,
+    FeatureKind.RIB_RING: _ring_rib,
     FeatureKind.OTHER_STEPPED: _stepped,
     FeatureKind.OTHER_GLYPH: _glyph,
     FeatureKind.OTHER_BLOCK: _block,

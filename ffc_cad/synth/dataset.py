@@ -159,6 +159,14 @@ def make_part(family: Family | str, seed: int, index: int, labels: Sequence[Labe
     return built
 
 
+def _drop_temporaries(out: Path, stem: str) -> None:
+    """Delete the temporary files of part ``stem`` that a failed attempt left in ``out``: a helper process
+    killed while writing (a kernel crash or hang) cannot remove its own."""
+    for name in (f"{stem}.step", f"{stem}.features.json"):
+        for tmp in out.glob(f".{name}.*"):
+            tmp.unlink(missing_ok=True)
+
+
 def _build_and_write(worker: "Worker | None", family: Family, seed: int, index: int, want: list[Label] | None,
                      last: bool, out: Path, stem: str) -> dict[str, object]:
     """Build and write one part, moving to the next attempt's draws when the kernel fails or crashes,
@@ -177,6 +185,8 @@ def _build_and_write(worker: "Worker | None", family: Family, seed: int, index: 
         must_fit = last and want is not None and attempt < attempts - 1
         args = (family, seed, index, attempt, want, must_fit, out, stem)
         status, info = worker.run(*args) if worker is not None else attempt_part(*args)
+        if status != "ok":
+            _drop_temporaries(out, stem)
         if status == "ok":
             info["attempt"] = attempt
             return info

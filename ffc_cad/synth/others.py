@@ -78,7 +78,7 @@ def _dome(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     a = feature_size(rng, 5.0, min(60.0, site.space - bf - 1.0))
     if a > site.space - bf - 1.0:
         return None
-    hc = a * float(rng.uniform(0.15, 0.75))
+    hc = a * float(rng.uniform(0.15, 1.0))  # flat cap to hemisphere (a knob)
     rs = (a * a + hc * hc) / (2 * hc)
     sphere = bd.Pos(0, 0, hc - rs) * bd.Sphere(rs)
     clip = bd.Pos(0, 0, -site.embed) * bd.Cylinder(a + 0.6, site.embed + hc + 1.0, align=_UP)

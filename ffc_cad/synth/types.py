@@ -64,6 +64,7 @@ class FeatureKind(str, Enum):
     RIB_CROSS = "rib-cross"  #: two ribs crossing (X or +)
     RIB_TEE = "rib-tee"  #: a rib T-joined to another
     RIB_NETWORK = "rib-network"  #: 2-3 parallel ribs tied by cross ribs
+    RIB_RING = "rib-ring"  #: open ring wall (C-shaped, 200-320 deg), as round a bore or a boss seat
     OTHER_PAD = "other-pad"
     OTHER_DOME = "other-dome"
     OTHER_BUMP = "other-bump"  #: free-form B-spline top
