@@ -251,7 +251,7 @@ def write_labels(cad, report: ClassificationReport, out_step: str | Path) -> Non
 
 
 def train(
-    dataset_dir: str | Path,
+    dataset_dir: str | Path | Sequence[str | Path],
     *,
     params: Params | None = None,
     out: str | Path | None = None,
@@ -259,34 +259,64 @@ def train(
     workers: int | None = None,
     scheduler: str | None = None,
 ):
-    """Train a classifier on a folder of ``PART.step`` + ``PART.features.json`` pairs.
+    """Train a classifier on folders of ``PART.step`` + ``PART.features.json`` pairs.
+
+    Several folders are pooled into one training set (e.g. generated parts and labelled real parts);
+    the model's metadata lists each folder with its feature counts. With several folders, training
+    feature ids are ``"<folder>/<part>#<feature>"`` so that the report's nearest training features
+    say where they came from.
 
     Args:
-        dataset_dir: the folder.
+        dataset_dir: the folder, or a sequence of folders.
         params: method parameters (default: the documented defaults).
         out: when given, save the model there (atomically).
-        progress: called as ``progress(done, total, part)``.
+        progress: called as ``progress(done, total, part)`` (per folder).
         workers: worker processes for description.
         scheduler: describe on this Dask cluster (default ``$FFC_DASK_SCHEDULER``; none = local).
 
     Returns:
         The fitted ``FeatureClassifier``.
+
+    Raises:
+        InputError: no folder, a folder given twice, a bad folder, map or part (every folder is
+            described before anything is fitted or written), fewer than two classes.
     """
     from ffc_cad.learning.classifier import FeatureClassifier
     from ffc_cad.pipeline import describe_dataset
 
     params = params or Params()
-    data = describe_dataset(dataset_dir, params, progress=progress, workers=workers, scheduler=scheduler)
-    if len(set(data.labels)) < 2:
-        raise InputError("training needs at least two classes", dataset_dir)
+    folders = [Path(dataset_dir)] if isinstance(dataset_dir, (str, Path)) else [Path(d) for d in dataset_dir]
+    if not folders:
+        raise InputError("training needs at least one dataset folder")
+    seen: set[Path] = set()
+    for d in folders:
+        if d.resolve() in seen:
+            raise InputError("dataset folder given twice", d)
+        seen.add(d.resolve())
+    descriptors: list[Any] = []
+    labels: list[str] = []
+    ids: list[str] = []
+    skipped: list[list[str]] = []
+    sources = []
+    for d in folders:
+        data = describe_dataset(d, params, progress=progress, workers=workers, scheduler=scheduler)
+        prefix = f"{d.name}/" if len(folders) > 1 else ""
+        descriptors += data.descriptors
+        labels += data.labels
+        ids += [prefix + i for i in data.ids]
+        skipped += [[prefix + fid, why] for fid, why in data.skipped]
+        sources.append({"folder": d.name, "n_features": len(data.labels),
+                        "class_counts": {c: data.labels.count(c) for c in sorted(set(data.labels))}})
+    if len(set(labels)) < 2:
+        raise InputError("training needs at least two classes", folders[0] if len(folders) == 1 else None)
     clf = FeatureClassifier(params)
-    counts = {c: data.labels.count(c) for c in sorted(set(data.labels))}
+    counts = {c: labels.count(c) for c in sorted(set(labels))}
     clf.fit(
-        data.descriptors,
-        data.labels,
-        feature_ids=data.ids,
-        metadata={"dataset": Path(dataset_dir).name, "class_counts": counts,
-                  "skipped": [list(x) for x in data.skipped]},
+        descriptors,
+        labels,
+        feature_ids=ids,
+        metadata={"dataset": " + ".join(s["folder"] for s in sources), "datasets": sources,
+                  "class_counts": counts, "skipped": skipped},
     )
     if out is not None:
         from ffc_cad.learning.modelio import save_model

@@ -339,10 +339,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-q", "--quiet", action="store_true", help="print no table")
     p.set_defaults(func=cmd_classify)
 
-    p = sub.add_parser("train", help="train a model on a labelled dataset folder", description=(
-        "Train a classifier on DATASET_DIR, which holds PART.step + PART.features.json pairs with labels. "
+    p = sub.add_parser("train", help="train a model on labelled dataset folders", description=(
+        "Train a classifier on DATASET_DIR, which holds PART.step + PART.features.json pairs with labels; "
+        "several folders are pooled into one training set (e.g. generated parts and labelled real parts). "
         "Any lower-case labels are classes: new classes need only labelled samples."))
-    p.add_argument("dataset", metavar="DATASET_DIR")
+    p.add_argument("dataset", metavar="DATASET_DIR", nargs="+")
     p.add_argument("--out", metavar="MODEL", required=True, help="model file to write (.npz)")
     _add_param_options(p, "the defaults of ffc_cad.params.Params")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: CPU count)")
