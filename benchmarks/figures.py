@@ -7,7 +7,8 @@ Writes, with the bundled model's recipe (the shipped one) and the paper's recipe
 * ``docs/evaluation/holdout-*/``: the bundled model (and its paper-recipe twin: same codebook, the
   stored blocks re-weighted, identical to training with that recipe) scored on data it never saw:
   the paper-like set of seed 1, ``benchmarks/holdout/parts`` (an independent generator),
-  ``benchmarks/holdout2/parts`` (a second generator), ``benchmarks/realparts`` (the hand-labelled real-part
+  ``benchmarks/holdout2/parts`` (a second generator), ``benchmarks/holdout3/parts`` (a third, by other
+  hands), ``benchmarks/realparts`` (the hand-labelled real-part
   development set, when ``../shared/realparts`` exists) and ``samples/``;
 * ``docs/benchmarks/pipeline.json|md``: ``benchmarks/pipeline.py``'s identification timings;
 * ``docs/evaluation/figures.json|md``: the numbers of the README tables, and the tables;
@@ -108,6 +109,8 @@ def _generalisation(eval_dir: Path, model, shipped, paper, workers: int | None) 
              ROOT / "benchmarks" / "holdout" / "parts"),
             ("holdout2", "second generator, `benchmarks/holdout2/parts` (other families and ranges)",
              ROOT / "benchmarks" / "holdout2" / "parts"),
+            ("holdout3", "third generator, `benchmarks/holdout3/parts` (other hands: written without reading ours)",
+             ROOT / "benchmarks" / "holdout3" / "parts"),
             ("realparts", "real-part development set, `benchmarks/realparts` (hand-labelled, 19 parts)",
              ROOT / "benchmarks" / "realparts"),
             ("samples", "`samples/`", ROOT / "samples")]
@@ -116,6 +119,9 @@ def _generalisation(eval_dir: Path, model, shipped, paper, workers: int | None) 
     for slug, label, folder in sets:
         if slug == "realparts" and not (ROOT.parent / "shared" / "realparts").is_dir():
             print("skipped the real parts: ../shared/realparts is absent", flush=True)
+            continue
+        if not any(folder.glob("*.features.json")):
+            print(f"skipped {_rel(folder)}: no feature maps there", flush=True)
             continue
         t0 = time.perf_counter()
         data = _described(folder, shipped, workers)
