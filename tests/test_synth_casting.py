@@ -289,6 +289,37 @@ def test_rib_ending_in_a_boss_touches_it_and_labels_pass(tmp_path: Path) -> None
     pytest.fail("no rib-to-boss pair in 30 seeds")
 
 
+def test_boss_against_a_rib_merges_into_its_side_and_labels_pass(tmp_path: Path) -> None:
+    """A boss standing against a longer rib: the solids overlap, the rib stays one wall running past the
+    boss on both sides (the boss does not cut through it), and the written labels pass the check."""
+    for seed in range(40):
+        try:
+            built = ds.make_part(Family.PLATE, seed, 0, ["rib", "boss"], 0)
+        except HistoryError:
+            continue
+        if not any(f.spec.params.get("against_rib") for f in built.features):
+            continue
+        boss = next(f for f in built.features if f.spec.params.get("against_rib"))
+        rib = next(f for f in built.features if f.spec.params.get("carries_boss"))
+        assert (boss.solid & rib.solid).volume > 0
+        rest = rib.solid - boss.solid
+        assert len(rest.solids()) == 1  # not cut in two: the boss sinks into one side only
+        assert rest.volume > 0.6 * rib.solid.volume
+        # on the surface: the footprints overlap, the boss's hole stays clear of the rib, and the rib runs
+        # past the boss by more than the boss radius at both ends
+        (bc,), (rc,) = boss.capsules.values(), rib.capsules.values()
+        c, p, q = (np.array(v, float) for v in (bc.p, rc.p, rc.q))
+        u = (q - p) / np.linalg.norm(q - p)
+        along, across = float((c - p) @ u), abs(float(np.cross(u, c - p)))
+        t_half = float(rib.spec.params["thickness"]) / 2
+        assert t_half + float(boss.spec.params["hole_r"]) < across < bc.radius + t_half
+        assert min(along, float(np.linalg.norm(q - p)) - along) > 2 * float(boss.spec.params["b"])
+        write_part(built, tmp_path, "pair")
+        assert check_labels(tmp_path / "pair.step", tmp_path / "pair.features.json", feature_envelopes(built)) == []
+        return
+    pytest.fail("no boss-against-rib pair in 40 seeds")
+
+
 def test_ring_rib_is_an_open_thin_ring() -> None:
     import build123d as bd
 

@@ -18,7 +18,7 @@ from ffc_cad.synth.others import build_other
 from ffc_cad.synth.ribs import build_gusset, build_rib
 from ffc_cad.synth.shapes import SiteInfo
 from ffc_cad.synth.types import Capsule, Family, FeatureKind, FeatureSpec, Label
-from ffc_cad.synth.wallboss import place_rib_to_boss, place_wall_boss
+from ffc_cad.synth.wallboss import place_boss_on_rib, place_rib_to_boss, place_wall_boss
 
 __all__ = ["PlacedFeature", "BuiltPart", "build_part", "KIND_WEIGHTS"]
 
@@ -221,14 +221,16 @@ class _Layout:
         return False
 
     def place_pair(self, attempts: int = 8) -> bool:
-        """Place a round boss with a rib running out of it on a planar surface (see ``place_rib_to_boss``)."""
+        """Place a round boss and a rib that touch on a planar surface: a rib running out of the boss
+        (``place_rib_to_boss``) or, as often, the boss standing against a rib (``place_boss_on_rib``)."""
         flat = [s for s in self.base.surfaces if s.curvature_radius is None]
         if not flat:
             return False
         areas = np.array([s.area for s in flat])
         for _ in range(attempts):
             surface = flat[int(self.rng.choice(len(flat), p=areas / areas.sum()))]
-            if place_rib_to_boss(self, surface, _embed(surface)):
+            place = place_rib_to_boss if self.rng.random() < 0.5 else place_boss_on_rib
+            if place(self, surface, _embed(surface)):
                 return True
         return False
 

@@ -1,8 +1,10 @@
-"""Placement of bosses that stand against a wall or in the corner of two walls (``boss-wall``).
+"""Placement of bosses that merge into a wall, a corner of two walls (``boss-wall``) or a rib.
 
 The boss axis is set closer to the wall than the boss radius, so the boss merges into the wall as cast
 bosses do; it sinks into the wall by less than the wall's thickness (it never breaks through), and it
-reserves room on the floor and on the wall(s) so that no other feature touches it.
+reserves room on the floor and on the wall(s) so that no other feature touches it. A boss and a rib of a
+part may also come as a pair that touches: a rib running out of the boss (``place_rib_to_boss``) or a
+boss standing against the side of a longer rib (``place_boss_on_rib``).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ if TYPE_CHECKING:
     from ffc_cad.synth.assemble import _Layout
     from ffc_cad.synth.bases import Surface
 
-__all__ = ["place_wall_boss", "place_rib_to_boss", "GAP"]
+__all__ = ["place_wall_boss", "place_rib_to_boss", "place_boss_on_rib", "GAP"]
 
 GAP = 3.0  #: clearance to other features' footprints, mm (as in assemble)
 
@@ -136,6 +138,78 @@ def place_rib_to_boss(layout: "_Layout", surface: "Surface", embed: float) -> bo
         return False
     boss.params["rib_joined"] = True
     rib.params["ends_in_boss"] = True
+    layout._add(boss, surface.name, frame, {surface.name: b_cap})
+    layout._add(rib, surface.name, frame, {surface.name: r_cap})
+    return True
+
+
+def place_boss_on_rib(layout: "_Layout", surface: "Surface", embed: float) -> bool:
+    """Try once to put a round boss against the side of a straight rib that runs past it on both sides.
+
+    The boss axis lies off the rib's mid-plane by about the boss radius, so the boss wall sinks into the
+    rib by less than the rib's thickness: the rib stays one connected wall (its far side is untouched),
+    the boss's hole stays clear of it, and the rib may be taller or lower than the boss.
+
+    Args:
+        layout: the part being laid out.
+        surface: a planar surface.
+        embed: burial depth below the surface.
+
+    Returns:
+        True when both were placed.
+    """
+    import build123d as bd
+
+    from ffc_cad.synth.bosses import build_boss
+    from ffc_cad.synth.ribs import build_rib
+    from ffc_cad.synth.types import FeatureKind
+
+    rng = layout.rng
+    if surface.curvature_radius is not None:
+        return False
+    # the roomiest of a few sites: the rib must run past the boss on both sides
+    uv = max((surface.sample(rng) for _ in range(6)), key=lambda c: float(surface.inner_distance(c)))
+    room = surface.inner_distance(uv) - 2.5
+    if room < 24.0:
+        return False
+    boss = build_boss(FeatureKind.BOSS_ROUND, rng, SiteInfo(min(14.0, 0.25 * room), embed, surface.thickness,
+                                                            surface.through_ok))
+    rib = build_rib(FeatureKind.RIB_STRAIGHT, rng, SiteInfo(room, embed, surface.thickness))
+    if boss is None or rib is None:
+        return False
+    b, rh = float(boss.params["b"]), float(boss.params["hole_r"])
+    t_half, half = float(rib.params["thickness"]) / 2, rib.half_length
+    off = b + t_half * float(rng.uniform(-0.6, 0.5))  # rib mid-plane to boss axis: the walls overlap
+    # the rib runs past the boss by at least a boss diameter (and 6 mm) on each side
+    spare = half - b - max(6.0, 2.0 * b)
+    if off - rh < t_half + 0.8 or spare < 0.0:
+        return False
+    along = float(rng.uniform(-1.0, 1.0)) * spare
+    rib_solid = bd.Pos(-along, -off, 0) * rib.solid  # in the boss's frame
+    if not rib_solid.is_valid or len(rib_solid.solids()) != 1:
+        return False
+    try:
+        touches = (boss.solid & rib_solid).volume > 1e-3
+        whole = len((rib_solid - boss.solid).solids()) == 1
+    except Exception:  # noqa: BLE001 - OCCT could not tell: try another draw
+        return False
+    if not (touches and whole):
+        return False
+    rib.solid = rib_solid
+    theta = float(rng.uniform(0, 2 * math.pi))
+    rot = np.array([[math.cos(theta), -math.sin(theta)], [math.sin(theta), math.cos(theta)]])
+    p, q = (uv + rot @ np.array([-along + s * half, -off]) for s in (-1.0, 1.0))
+    b_cap = Capsule(tuple(uv), tuple(uv), boss.radius)
+    r_cap = Capsule(tuple(p), tuple(q), rib.radius)
+    if min(surface.inner_distance(p), surface.inner_distance(q)) < rib.radius + 2.5:
+        return False
+    if any(c.distance(o) < GAP for c in (b_cap, r_cap) for o in layout.obstacles[surface.name]):
+        return False
+    frame = surface.frame_at(float(uv[0]), float(uv[1])).rotated(theta)
+    if layout._clashes(boss, frame, surface.name) or layout._clashes(rib, frame, surface.name):
+        return False
+    boss.params["against_rib"] = True
+    rib.params["carries_boss"] = True
     layout._add(boss, surface.name, frame, {surface.name: b_cap})
     layout._add(rib, surface.name, frame, {surface.name: r_cap})
     return True
