@@ -310,7 +310,8 @@ def test_boss_against_a_rib_merges_into_its_side_and_labels_pass(tmp_path: Path)
         (bc,), (rc,) = boss.capsules.values(), rib.capsules.values()
         c, p, q = (np.array(v, float) for v in (bc.p, rc.p, rc.q))
         u = (q - p) / np.linalg.norm(q - p)
-        along, across = float((c - p) @ u), abs(float(np.cross(u, c - p)))
+        d = c - p
+        along, across = float(d @ u), abs(float(u[0] * d[1] - u[1] * d[0]))  # 2-D cross product
         t_half = float(rib.spec.params["thickness"]) / 2
         assert t_half + float(boss.spec.params["hole_r"]) < across < bc.radius + t_half
         assert min(along, float(np.linalg.norm(q - p)) - along) > 2 * float(boss.spec.params["b"])
