@@ -87,7 +87,10 @@ def test_ctrl_c_leaves_no_worker_and_no_gmsh(tmp_path: Path) -> None:
     folder.mkdir()
     script = tmp_path / "run.py"
     script.write_text(SCRIPT.format(tests=str(Path(__file__).resolve().parent), folder=str(folder)))
-    proc = subprocess.Popen([sys.executable, str(script)], env=dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path)))
+    # started as from a terminal: a shell without job control (CI started in the background, `cmd &`)
+    # starts its children with SIGINT ignored, and Python then installs no Ctrl-C handler at all
+    proc = subprocess.Popen([sys.executable, str(script)], env=dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path)),
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         deadline = time.monotonic() + 120
         while len(list(folder.iterdir())) < 2 and time.monotonic() < deadline:
