@@ -116,7 +116,7 @@ def worker_pool(workers: int | None = None, initializer: Callable[[], None] | No
 
     The workers start at once (each runs ``initializer``, e.g. heavy imports) while the caller goes on.
     On leaving the block, normally or by an exception (``KeyboardInterrupt`` included), every worker
-    is killed and joined, and pebble's own threads are joined for at most ``_JOIN_S`` (:func:`_tear_down`).
+    is terminated (SIGTERM, then SIGKILL) and joined.
     """
     pool = ProcessPool(max_workers=max(1, workers or default_workers()), initializer=initializer,
                        context=multiprocessing.get_context("spawn"))
@@ -124,43 +124,8 @@ def worker_pool(workers: int | None = None, initializer: Callable[[], None] | No
         pool.schedule(_noop)  # starts the workers now
         yield pool
     finally:
-        _tear_down(pool)
-
-
-#: seconds to wait for pebble's own threads once every worker is dead
-_JOIN_S = 10.0
-
-
-def _worker_processes(pool: ProcessPool) -> list[Any]:
-    """The worker processes pebble holds (private attributes: empty when a pebble release renames them)."""
-    manager = getattr(getattr(pool, "_pool_manager", None), "worker_manager", None)
-    return list(getattr(manager, "workers", {}).values())
-
-
-def _tear_down(pool: ProcessPool) -> None:
-    """Stop ``pool``: kill every worker, then join pebble's threads for at most ``_JOIN_S``.
-
-    pebble's ``join`` alone can wait a minute or more: a worker killed while it holds the shared channel
-    lock leaves the parent's message thread waiting for that lock (pebble issues 147 and 163), and Ctrl-C
-    must not wait on that. Killing our workers first is safe because their jobs are abandoned anyway. The
-    join then runs in a daemon thread: when it does not end in time, no child is left behind, only
-    pebble's idle threads, which end with the interpreter.
-    """
-    pool.stop()
-    procs = _worker_processes(pool)
-    for proc in procs:
-        try:
-            proc.kill()
-        except (OSError, ValueError):  # already gone, or closed
-            pass
-    for proc in procs:
-        try:
-            proc.join(_JOIN_S)
-        except (OSError, ValueError, AssertionError):
-            pass
-    joiner = threading.Thread(target=pool.join, name="ffc-pool-join", daemon=True)
-    joiner.start()
-    joiner.join(_JOIN_S)
+        pool.stop()
+        pool.join()
 
 
 class _AttemptFailed(Exception):
@@ -185,7 +150,8 @@ def stop_shared_pool() -> None:
     """Terminate the workers of :func:`shared_pool` (also run at interpreter exit)."""
     pool, _SHARED["pool"], _SHARED["key"] = _SHARED["pool"], None, None
     if pool is not None:
-        _tear_down(pool)
+        pool.stop()
+        pool.join()
 
 
 atexit.register(stop_shared_pool)

@@ -107,28 +107,6 @@ def test_ctrl_c_leaves_no_worker_and_no_gmsh(tmp_path: Path) -> None:
     assert wait_dead(pids) == []
 
 
-def test_leaving_the_pool_is_bounded_when_pebbles_join_hangs(tmp_path: Path, monkeypatch) -> None:
-    # pebble's join can wait on a channel lock that a killed worker held (pebble issues 147, 163):
-    # leaving the pool must still kill both workers hung in gmsh and return
-    from ffc_cad import workers
-
-    monkeypatch.setattr(workers, "_JOIN_S", 1.0)
-    t0 = time.monotonic()
-    with worker_pool(2) as pool:
-        for _ in range(2):
-            pool.schedule(hang_unless_fallback, args=((str(tmp_path), "ok"), "gmsh-hang"))
-        deadline = time.monotonic() + 120
-        while len(list(tmp_path.iterdir())) < 2 and time.monotonic() < deadline:
-            time.sleep(0.1)
-        pids = [int(p.name) for p in tmp_path.iterdir()]
-        assert len(pids) == 2 and all(alive(p) for p in pids)
-        monkeypatch.setattr(pool, "join", lambda timeout=None: time.sleep(3600))
-        t1 = time.monotonic()
-    assert time.monotonic() - t1 < 15  # kill + join of the workers + the 1 s bound, not an hour
-    assert wait_dead(pids) == []
-    assert time.monotonic() - t0 < 150
-
-
 CLASSIFY_TWICE = textwrap.dedent("""
     import glob
     import ffc_cad
