@@ -146,7 +146,7 @@ def score_dev_set(dev: Path, steps: Path) -> dict[str, Any] | None:
 
 
 def _dataset(root: Path, seed: int, parts: int) -> Path:
-    out = root / f"seed-{seed}"
+    out = root / f"seed-{seed}-parts-{parts}"  # a run with fewer parts must not leave a short cache behind
     if not (out / "manifest.json").is_file():
         from ffc_cad.synth import generate_dataset
 

@@ -215,3 +215,29 @@ def test_stepped_boss_is_one_feature() -> None:
     want = _faces_above(cad, 0.1, (0, 0), 16)
     assert [tuple(sorted(f.faces)) for f in extract_features(cad)] == [tuple(sorted(want))]
     assert len(extract_features(stepped(6.0))) == 2
+
+
+def test_a_boss_on_a_coaxial_collar_keeps_its_own_foot_fillet() -> None:
+    # a spout R10 standing on a collar R20 whose side runs on flush into the rounded end of the plate (so
+    # the collar is found from its axis among the body's faces, rule 7): the fillet at the spout's foot is
+    # on the collar's axis too, but it is the spout's (the narrower protrusion), not the collar's
+    plate = bd.Pos(-10, 0, -8) * bd.Box(100, 40, 8, align=_MIN) + bd.Pos(40, 0, -8) * bd.Cylinder(20, 8, align=_MIN)
+    part = plate + bd.Pos(40, 0, -8) * bd.Cylinder(20, 12, align=_MIN) + bd.Pos(40, 0, 4) * bd.Cylinder(10, 20, align=_MIN)
+    feet = [e for e in part.edges() if e.geom_type == bd.GeomType.CIRCLE and abs(e.center().Z - 4) < 1e-6
+            and abs(e.radius - 10) < 1e-6]
+    part = part.fillet(2.0, feet) - bd.Pos(40, 0, 0) * bd.Cylinder(5, 100)
+    cad = CadPart.from_shape(part.wrapped)
+    rows = face_table(cad)
+
+    def faces(surface: str, z_lo: float, z_hi: float, r_max: float) -> set[int]:
+        return {int(r["name"][4:]) for r in rows if r["surface"] == surface and z_lo < r["centre_mm"][2] < z_hi
+                and math.dist(r["centre_mm"][:2], (40.0, 0.0)) < r_max}
+
+    spout_side, foot = faces("cylinder", 10, 20, 1), faces("torus", 4, 6, 1)
+    collar_side = faces("cylinder", -8, 4, 20)
+    assert len(spout_side) == len(foot) == len(collar_side) == 1
+    groups = [set(f.faces) for f in extract_features(cad)]
+    spout = next(g for g in groups if spout_side <= g)
+    collar = next(g for g in groups if collar_side <= g)
+    assert spout is not collar
+    assert foot <= spout and not foot & collar

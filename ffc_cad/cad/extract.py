@@ -61,9 +61,10 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
    smallest radius first; it grows over faces within [boss_reach] radii of its axis that are on the
    axis (split sides, rounds, bores, tops normal to the axis that the side lies below, hole floors; its
    surfaces of revolution beside it along the axis even where a flush flange top cuts them apart round
-   the axis; the coaxial foot fillets that a rib running into it holds, across a tangent edge), or
-   tangent or blend faces within [boss_reach_other] radii (the flats that run it into a wall, its foot
-   blends), never beyond one of its tops. It is a boss when cored (a hole parallel to the axis whose
+   the axis; the coaxial foot fillets that a rib running into it holds, across a tangent edge, but not
+   those of a feature with a convex side of its own on that axis: a spout on a collar keeps its foot
+   fillet and the round of its bore's mouth), or tangent or blend faces within [boss_reach_other] radii
+   (the flats that run it into a wall, its foot blends), never beyond one of its tops. It is a boss when cored (a hole parallel to the axis whose
    pieces go at least [boss_min_sweep_deg] round it: not the quarter inner skin of a shell's rounded
    corner) or when its convex sides go that far round, when it has a top (a convex rim or a round) and
    a foot (a concave edge out of it, or a concave fillet that is not its own bore: a plate's rounded
@@ -600,9 +601,10 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
     narrower than ``body_extent_fraction`` of its solid. Seeds are tried smallest radius first, so that a
     boss is found before the large convex skin it may stand on.
 
-    ``held``: (n,) faces of features the region rules found; a blend of revolution on the boss's axis
-    among them (its foot fillet, taken by the rib that runs into it) is the boss's: the caller takes it
-    out of that feature. ``solid_ext``: :func:`_solid_extents` of ``g`` (computed when None).
+    ``held``: (n,) int, the index of the feature the region rules put each face in (-1: none); a blend
+    of revolution on the boss's axis among them (its foot fillet, taken by the rib that runs into it) is
+    the boss's, unless its feature has a convex side on that axis too (a coaxial boss of its own): the
+    caller takes it out of that feature. ``solid_ext``: :func:`_solid_extents` of ``g`` (computed when None).
     """
     key = g.geometry
     e, kind = g.edges, g.kind
@@ -618,6 +620,7 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
              and key[i, 7] > 0 and g.curvature[i, 1] > 0 and len(g.points[i])]
     radius = {i: float(_axis_distance(g.points[i], key[i, :3], key[i, 3:6]).max()) for i in seeds}
     max_size = p.max_size_mm if p.max_size_mm is not None else np.inf
+    convex_rev = np.isin(np.array(g.surface), ("cylinder", "cone")) & (key[:, 7] > 0)
     for s in sorted(seeds, key=lambda i: (radius[i], i)):
         if taken[s]:
             continue
@@ -627,9 +630,14 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
             continue
         reach = p.boss_reach * r_out
         coax = _coaxial(g, free, axis, origin, p.axis_tol_mm)  # taken faces stay out of the growth below
-        # ... except the blends of revolution on this axis that a region feature holds (foot fillets)
-        claim = _coaxial(g, held, axis, origin, p.axis_tol_mm) & blend & np.isnan(g.plane[:, 0]) & (owner < 0) \
-            if held is not None else np.zeros(g.n_faces, bool)
+        # ... except the blends of revolution on this axis that a region feature holds (foot fillets),
+        # unless that feature stands on this axis itself (a convex side of revolution on it: a spout on
+        # a neck whose bore and mouth round run on along the neck's axis are the spout's, not the neck's)
+        claim = np.zeros(g.n_faces, bool)
+        if held is not None:
+            on_axis = _coaxial(g, held >= 0, axis, origin, p.axis_tol_mm)
+            coaxial_owners = held[on_axis & convex_rev]
+            claim = on_axis & blend & np.isnan(g.plane[:, 0]) & (owner < 0) & ~np.isin(held, coaxial_owners)
         # a plane normal to the axis is the boss's only as its top (the side lies below it: a plane the
         # side rises above is the base the boss stands on) or inside its footprint (a hole's floor)
         planes = np.flatnonzero(coax & ~np.isnan(g.plane[:, 0]))
@@ -1104,9 +1112,11 @@ def extract_with_detail(part: CadPart, params: ExtractParams | None = None, *, g
     base = base_full
     # rule 7: bosses the region rules left in the body (against walls, merged into a shell's skin)
     free = in_solid.copy()
-    for fs in kept:
+    held = np.full(n, -1)
+    for k, fs in enumerate(kept):
         free[fs] = False
-    bosses = _axial_bosses(g, free, blend, p, base, held=in_solid & ~free, solid_ext=solid_ext)
+        held[fs] = k
+    bosses = _axial_bosses(g, free, blend, p, base, held=held, solid_ext=solid_ext)
     if bosses:  # foot fillets a boss claimed leave the feature that held them
         claimed = np.concatenate(bosses)
         kept = [k for k in (np.setdiff1d(fs, claimed) for fs in kept) if len(k)]
