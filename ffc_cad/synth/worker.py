@@ -20,6 +20,7 @@ from typing import Any
 __all__ = ["Worker", "main"]
 
 ATTEMPT_TIMEOUT_S = 180.0  #: an attempt that takes longer is treated as a kernel hang
+PARENT_ENV = "FFC_SYNTH_PARENT"  #: the pid of the process that started the helper
 
 
 def _encode(args: tuple[Any, ...]) -> str:
@@ -46,7 +47,7 @@ class Worker:
     def _start(self) -> None:
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "ffc_cad.synth.worker"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-            stderr=subprocess.DEVNULL, text=True, bufsize=1,
+            stderr=subprocess.DEVNULL, text=True, bufsize=1, env={**os.environ, PARENT_ENV: str(os.getpid())},
         )
 
     def run(self, *args: Any) -> tuple[str, dict[str, Any]]:
@@ -83,8 +84,29 @@ class Worker:
             proc.wait()
 
 
+def _die_with_parent() -> None:
+    """On Linux, have the kernel kill this helper when the process that started it dies.
+
+    The helper notices a closed stdin only between attempts: a parent killed (Ctrl-C twice, ``kill -9``)
+    while an attempt hangs in the kernel would otherwise leave it spinning on a core for ever.
+    """
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+    import signal
+
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL))  # 1 = PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        return
+    parent = os.environ.get(PARENT_ENV)
+    if parent and os.getppid() != int(parent):  # the parent died before the call above
+        os._exit(1)
+
+
 def main() -> int:
-    """Serve tasks until stdin closes."""
+    """Serve tasks until stdin closes (or, on Linux, until the parent dies)."""
+    _die_with_parent()
     proto = os.fdopen(os.dup(1), "w", buffering=1)
     os.dup2(2, 1)  # OCCT and stray prints go to stderr, never into the protocol
     sys.stdout = sys.stderr
