@@ -240,3 +240,86 @@ def test_a_killed_attempt_leaves_no_temporary_file(tmp_path: Path) -> None:
     info = ds._build_and_write(worker, Family.PLATE, 1, 0, None, last=False, out=tmp_path, stem="part_0001")
     assert info["attempt"] == 1 and worker.calls == 2
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_scaled_part_is_the_same_design_and_its_labels_pass(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # the scale factor is drawn last: the same draws with and without it give the same faces, each face's
+    # area times the factor squared, and the scaled part's labels pass the geometric check (whose
+    # envelopes and fillet allowance are scaled with it)
+    from OCP.BRepGProp import BRepGProp
+    from OCP.GProp import GProp_GProps
+
+    from ffc_cad.synth import assemble
+    from ffc_cad.synth.attempt import label_problems, write_part
+
+    def areas(shape) -> np.ndarray:  # noqa: ANN001 - a TopoDS_Shape
+        from ffc_cad.cad.reader import map_faces
+        out = []
+        for f in map_faces(shape):
+            props = GProp_GProps()
+            BRepGProp.SurfaceProperties_s(f, props)
+            out.append(props.Mass())
+        return np.array(out)
+
+    built = {}
+    for p in (0.0, 1.0):
+        monkeypatch.setattr(assemble, "P_SCALED", p)
+        for attempt in range(ds.MAX_ATTEMPTS):
+            try:
+                built[p] = ds.make_part(Family.PLATE, 3, 0, None, attempt)
+                break
+            except HistoryError:
+                continue
+    plain, scaled = built[0.0], built[1.0]
+    s = scaled.scale
+    assert plain.scale == 1.0 and assemble.SCALE_RANGE[0] <= s <= assemble.SCALE_RANGE[1]
+    assert plain.labelled.owner == scaled.labelled.owner
+    np.testing.assert_allclose(areas(scaled.labelled.shape), s ** 2 * areas(plain.labelled.shape), rtol=1e-6)
+    write_part(scaled, tmp_path, "scaled")
+    assert label_problems(scaled, tmp_path, "scaled") == []
+    fmap = json.loads((tmp_path / "scaled.features.json").read_text())
+    assert fmap["features"]
+
+
+@pytest.mark.skipif(not os.uname().sysname == "Linux", reason="PR_SET_PDEATHSIG is Linux's")
+def test_the_helper_dies_with_a_killed_parent(tmp_path: Path) -> None:
+    # a parent killed while its helper is busy building a part must not leave the helper running: a hung
+    # kernel attempt would spin on a core for ever. The parent waits for a first answer (the helper has
+    # imported and serves), starts a second attempt (seconds of building) and is killed during it.
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    script = (
+        "import time\n"
+        "from ffc_cad.synth.worker import Worker, _encode\n"
+        "from ffc_cad.synth.types import Family\n"
+        "w = Worker()\n"
+        f"w.run(Family.PLATE, 1, 0, 0, None, False, {str(tmp_path / 'first')!r}, 'p')\n"
+        f"w.proc.stdin.write(_encode((Family.HOUSING, 1, 0, 0, None, False, {str(tmp_path)!r}, 'p')) + '\\n')\n"
+        "w.proc.stdin.flush()\n"
+        "print(w.proc.pid, flush=True)\n"
+        "time.sleep(120)\n"
+    )
+    parent = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    try:
+        helper = int(parent.stdout.readline())
+        os.kill(parent.pid, signal.SIGKILL)
+        parent.wait()
+        deadline = time.monotonic() + 1.0  # the attempt itself takes several seconds
+        while time.monotonic() < deadline:
+            try:
+                state = Path(f"/proc/{helper}/stat").read_text().split(") ")[1][0]
+            except (FileNotFoundError, ProcessLookupError):
+                break
+            if state in "ZX":  # killed; init reaps it later
+                break
+            time.sleep(0.05)
+        else:
+            os.kill(helper, signal.SIGKILL)
+            pytest.fail("the helper outlived its killed parent")
+        assert not (tmp_path / "p.step").exists()  # killed before it wrote the part
+    finally:
+        if parent.poll() is None:
+            parent.kill()

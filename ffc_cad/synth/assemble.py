@@ -8,7 +8,8 @@ from dataclasses import dataclass, field
 
 import build123d as bd
 import numpy as np
-from OCP.gp import gp_Quaternion, gp_Trsf, gp_Vec
+from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
+from OCP.gp import gp_Pnt, gp_Quaternion, gp_Trsf, gp_Vec
 
 from ffc_cad.synth.bases import Base, Frame, Surface, make_base
 from ffc_cad.synth.bosses import build_boss
@@ -16,7 +17,7 @@ from ffc_cad.synth.casting import CASTING_BOSS_KINDS, CASTING_OTHER_KINDS, CASTI
 from ffc_cad.synth.history import HistoryError, LabelledShape
 from ffc_cad.synth.others import build_other
 from ffc_cad.synth.ribs import build_gusset, build_rib
-from ffc_cad.synth.shapes import SiteInfo
+from ffc_cad.synth.shapes import SiteInfo, loguniform
 from ffc_cad.synth.types import Capsule, Family, FeatureKind, FeatureSpec, Label
 from ffc_cad.synth.wallboss import place_boss_on_rib, place_rib_to_boss, place_wall_boss
 
@@ -24,6 +25,11 @@ __all__ = ["PlacedFeature", "BuiltPart", "build_part", "KIND_WEIGHTS"]
 
 GAP = 3.0  #: minimum clearance between footprints (fillets included), mm
 RIB_TO_BOSS = 0.3  #: chance that a rib and a boss of the same part come as a rib ending in the boss
+#: share of parts built larger, and the range of that scale factor (log-uniform): one casting design is
+#: made from a few centimetres to a metre, and a real casting's bosses, pads and blocks are often 100-300
+#: mm across, where the families' own feature sizes stop near 50 mm
+P_SCALED = 0.5
+SCALE_RANGE = (1.25, 3.5)
 MARGIN = 2.5  #: minimum clearance to the edge of a surface, mm
 
 #: relative frequency of each kind within its label (lugs and gussets only where possible)
@@ -44,7 +50,7 @@ KIND_WEIGHTS: dict[Label, dict[FeatureKind, float]] = {
 
 @dataclass
 class PlacedFeature:
-    """A feature in world coordinates (before the part's final random motion)."""
+    """A feature in world coordinates (before the part's scale factor and final random motion)."""
 
     spec: FeatureSpec
     surface: str
@@ -55,7 +61,8 @@ class PlacedFeature:
 
 @dataclass
 class BuiltPart:
-    """A finished part: its solid with face owners, the features, and the final rigid motion."""
+    """A finished part: its solid with face owners, the features, its scale factor (about the origin,
+    applied first) and the final rigid motion."""
 
     family: Family
     base: Base
@@ -63,6 +70,7 @@ class BuiltPart:
     labelled: LabelledShape
     motion: gp_Trsf
     params: dict[str, object] = field(default_factory=dict)
+    scale: float = 1.0
 
     def feature_faces(self) -> dict[int, list[int]]:
         """Feature number (1-based) -> 0-based face indices of ``labelled.shape``."""
@@ -73,9 +81,11 @@ class BuiltPart:
         return out
 
     def envelope(self, k: int) -> list:
-        """Feature ``k``'s own solid (and its through-hole tool) as OCP shapes, moved like the part."""
+        """Feature ``k``'s own solid (and its through-hole tool) as OCP shapes, scaled and moved like the part."""
         pf = self.features[k - 1]
         shapes = [pf.solid.wrapped] + ([pf.hole.wrapped] if pf.hole is not None else [])
+        if self.scale != 1.0:
+            shapes = [BRepBuilderAPI_Transform(s, _scaling(self.scale), True).Shape() for s in shapes]
         return [s.Moved(_loc(self.motion)) for s in shapes]
 
 
@@ -321,6 +331,17 @@ def _random_motion(rng: np.random.Generator) -> gp_Trsf:
     return move.Multiplied(trsf)
 
 
+def _random_scale(rng: np.random.Generator) -> float:
+    """1 for a share ``1 - P_SCALED`` of the parts, else log-uniform in ``SCALE_RANGE``."""
+    return loguniform(rng, *SCALE_RANGE) if rng.random() < P_SCALED else 1.0
+
+
+def _scaling(factor: float) -> gp_Trsf:
+    trsf = gp_Trsf()
+    trsf.SetScale(gp_Pnt(0.0, 0.0, 0.0), factor)
+    return trsf
+
+
 def build_part(family: Family, rng: np.random.Generator, labels: list[Label] | None = None) -> BuiltPart:
     """Build one part.
 
@@ -361,9 +382,13 @@ def build_part(family: Family, rng: np.random.Generator, labels: list[Label] | N
             f.spec.params["base_fillet"] = used
     ls = ls.cut_holes({k: f.hole.wrapped for k, f in enumerate(feats, start=1) if f.hole is not None})
     motion = _random_motion(rng)
+    # drawn last, so that a scaled part is the same design as it would be unscaled
+    scale = _random_scale(rng)
+    if scale != 1.0:
+        ls = ls.transformed(_scaling(scale))
     ls = ls.transformed(motion)
     counts = Counter(ls.owner)
     for k in range(1, len(feats) + 1):
         if counts.get(k, 0) == 0:
             raise HistoryError(f"feature {k} has no face")
-    return BuiltPart(family, base, feats, ls, motion, {"missing": [m.value for m in missing]})
+    return BuiltPart(family, base, feats, ls, motion, {"missing": [m.value for m in missing], "scale": scale}, scale)

@@ -60,7 +60,8 @@ def attempt_part(family: Family, seed: int, index: int, attempt: int, want: list
 
 def feature_envelopes(built: BuiltPart) -> dict[str, Envelope]:
     """Feature id (as in the map) -> its solid and base-fillet allowance, for :func:`check_labels`."""
-    return {fid: Envelope(built.envelope(k), float(built.features[k - 1].spec.params.get("base_fillet", 0.0)))
+    return {fid: Envelope(built.envelope(k),
+                          built.scale * float(built.features[k - 1].spec.params.get("base_fillet", 0.0)))
             for fid, k in zip(feature_kinds(built), sorted(built.feature_faces()))}
 
 
@@ -88,7 +89,8 @@ def feature_params(built: BuiltPart) -> dict[str, dict[str, object]]:
     for k in sorted(built.feature_faces()):
         pf = built.features[k - 1]
         seen[pf.spec.label.value] += 1
-        clean: dict[str, object] = {"surface": pf.surface}
+        # sizes are those drawn, before the part's scale factor
+        clean: dict[str, object] = {"surface": pf.surface, "part_scale": round(float(built.scale), 4)}
         for key, v in pf.spec.params.items():
             if isinstance(v, (bool, np.bool_)):
                 clean[key] = bool(v)

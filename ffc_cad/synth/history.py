@@ -197,7 +197,7 @@ class LabelledShape:
         return self._carry(op, new, extra)
 
     def transformed(self, trsf: gp_Trsf) -> "LabelledShape":
-        """The same solid moved rigidly (geometry copied), labels kept."""
+        """The same solid moved rigidly or scaled (geometry copied), labels kept."""
         op = BRepBuilderAPI_Transform(self.shape, trsf, True)
         new = op.Shape()
         fmap = _faces(new)
