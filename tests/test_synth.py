@@ -246,20 +246,13 @@ def test_a_scaled_part_is_the_same_design_and_its_labels_pass(tmp_path: Path, mo
     # the scale factor is drawn last: the same draws with and without it give the same faces, each face's
     # area times the factor squared, and the scaled part's labels pass the geometric check (whose
     # envelopes and fillet allowance are scaled with it)
-    from OCP.BRepGProp import BRepGProp
-    from OCP.GProp import GProp_GProps
-
+    from ffc_cad.cad.reader import map_faces
+    from ffc_cad.cad.tessellate import face_area
     from ffc_cad.synth import assemble
     from ffc_cad.synth.attempt import label_problems, write_part
 
     def areas(shape) -> np.ndarray:  # noqa: ANN001 - a TopoDS_Shape
-        from ffc_cad.cad.reader import map_faces
-        out = []
-        for f in map_faces(shape):
-            props = GProp_GProps()
-            BRepGProp.SurfaceProperties_s(f, props)
-            out.append(props.Mass())
-        return np.array(out)
+        return np.array([face_area(f) for f in map_faces(shape)])
 
     built = {}
     for p in (0.0, 1.0):

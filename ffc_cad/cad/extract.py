@@ -58,23 +58,23 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
    concave edges: the region touching most others joins the body and rules 5-6 are redone.
 7. *Axial bosses*, among the faces left in the body (bosses against walls, at the junction of walls,
    merged into a shell's skin, the eyes of forged levers): a convex cylinder or cone face seeds a boss,
-   smallest radius first; it grows over faces within [boss_reach] radii of its axis that are on the
-   axis (split sides, rounds, bores, tops normal to the axis that the side lies below, hole floors; its
+   smallest radius first; it grows over faces within [boss_reach] radii of its axis that are on the axis
+   (split sides, rounds, bores, tops normal to the axis that the side lies below, hole floors; its
    surfaces of revolution beside it along the axis even where a flush flange top cuts them apart round
    the axis; the coaxial foot fillets that a rib running into it holds, across a tangent edge, but not
    those of a feature with a convex side of its own on that axis: a spout on a collar keeps its foot
    fillet and the round of its bore's mouth), or tangent or blend faces within [boss_reach_other] radii
-   (the flats that run it into a wall, its foot blends), never beyond one of its tops. It is a boss when cored (a hole parallel to the axis whose
-   pieces go at least [boss_min_sweep_deg] round it: not the quarter inner skin of a shell's rounded
-   corner) or when its convex sides go that far round, when it has a top (a convex rim or a round) and
-   a foot (a concave edge out of it, or a concave fillet that is not its own bore: a plate's rounded
-   corner round a screw hole has only the hole and its rim rounds, and stands on nothing), and when it
-   is within the size bounds, smaller than the body left without it (not bounded by
-   [body_area_fraction]: the hub of a crank arm holds a third of it; a cored boss at most
-   [eye_max_extent_fraction] of its solid's extent wide may outweigh it: a link rod's eye and its
-   slender arm) and narrower than
-   [body_extent_fraction] of its solid (a funnel is a skin of revolution, not a boss). Bosses that share
-   a top merge (a lug with two eyes). Coaxiality uses [axis_tol_mm] (CAD precision).
+   (the flats that run it into a wall, its foot blends), never beyond one of its tops. It is a boss when
+   cored (a hole parallel to the axis whose pieces go at least [boss_min_sweep_deg] round it: not the
+   quarter inner skin of a shell's rounded corner) or when its convex sides go that far round, when it
+   has a top (a convex rim or a round) and a foot (a concave edge out of it, or a concave fillet that is
+   not its own bore: a plate's rounded corner round a screw hole has only the hole and its rim rounds,
+   and stands on nothing), and when it is within the size bounds, smaller than the body left without it
+   (not bounded by [body_area_fraction]: the hub of a crank arm holds a third of it; a cored boss at
+   most [eye_max_extent_fraction] of its solid's extent wide may outweigh it: a link rod's eye and its
+   slender arm) and narrower than [body_extent_fraction] of its solid (a funnel is a skin of revolution,
+   not a boss). Bosses that share a top merge (a lug with two eyes). Coaxiality uses [axis_tol_mm] (CAD
+   precision).
 
 Cost: the graph is built once (a few OCCT evaluations per face and edge); the rules are sparse-graph
 components (SciPy) and array operations over faces and edges; peeling repeats them at most once per

@@ -391,4 +391,4 @@ def build_part(family: Family, rng: np.random.Generator, labels: list[Label] | N
     for k in range(1, len(feats) + 1):
         if counts.get(k, 0) == 0:
             raise HistoryError(f"feature {k} has no face")
-    return BuiltPart(family, base, feats, ls, motion, {"missing": [m.value for m in missing], "scale": scale}, scale)
+    return BuiltPart(family, base, feats, ls, motion, {"missing": [m.value for m in missing]}, scale)
