@@ -21,7 +21,7 @@ LEARNERS: tuple[str, ...] = ("knn", "random-forest", "svm", "gradient-boosting")
 #: fields that only the codebook and the classifier read: the per-feature descriptors do not depend on them
 CLASSIFIER_FIELDS: tuple[str, ...] = ("n_words", "codebook_n_init", "k_neighbors", "bof_weight", "th_weight",
                                       "shape_weight", "casting_weight", "classifier", "n_estimators",
-                                      "max_features", "svm_c", "learning_rate")
+                                      "max_features", "svm_c", "learning_rate", "vote_temperature")
 
 
 class ParamsError(ValueError):
@@ -99,6 +99,9 @@ class Params:
         max_features: random forest: the fraction of the columns tried at each split (0: sqrt(d)).
         svm_c: C of the SVM (RBF kernel, gamma "scale", on standardised vectors).
         learning_rate: learning rate of gradient boosting.
+        vote_temperature: the learner's class probabilities p become p^(1/T), normalised, before they are
+            reported as ``votes`` (temperature scaling: T > 1 softens, 1 leaves them; the label, the most
+            probable class, never changes). The k-NN vote is a neighbour count and is not tempered.
         casting_wall_deg: in the casting-engineer block (:mod:`ffc_cad.descriptors.casting`), a surface
             whose normal is within this angle of the plane normal to the feature's "up" is a wall.
 
@@ -151,6 +154,10 @@ class Params:
     max_features: float = 0.0
     svm_c: float = 10.0
     learning_rate: float = 0.2
+    # fitted by likelihood to this recipe's out-of-fold probabilities on the training set, folds grouped by
+    # feature kind (the same command): on kinds of feature it never saw the booster is over-confident
+    # (ECE 0.185 untempered, 0.013 tempered with the other folds' T); grouped by part it would be 2.70
+    vote_temperature: float = 4.75
 
     def __post_init__(self) -> None:
         # enums given by value ("air") become members; anything else is refused with one line
@@ -254,7 +261,7 @@ _FLOAT_MIN: dict[str, tuple[float, bool]] = {
     "kmeans_tol": (0.0, False), "casting_wall_deg": (0.0, True), "casting_weight": (0.0, False),
     "max_features": (0.0, False), "svm_c": (0.0, True), "learning_rate": (0.0, True), "th_weight": (0.0, False),
     "shape_weight": (0.0, False), "bof_weight": (0.0, False),
-    "abstain_below": (0.0, False),
+    "abstain_below": (0.0, False), "vote_temperature": (0.0, True),
 }
 _SEED_MAX = 2**32 - 1  # numpy / scikit-learn random states
 

@@ -403,12 +403,13 @@ def test_rows_name_their_vector_and_the_shipped_row_is_the_bundled_recipe(tmp_pa
     th = "TH" if bundled.th_weight == 1 else f"{bundled.th_weight:g}·TH"
     assert rows["combined+shape/knn"]["config"]["vector"] == f"[BoF | {th} | {bundled.shape_weight:g}·shape]"
     assert rows["combined+shape/knn"]["config"]["k_neighbors"] == bundled.k_neighbors
-    if bundled.casting_weight or bundled.classifier != "knn":
+    if bundled.casting_weight:
         row = rows[f"combined+shape+casting/{bundled.classifier}"]
         cw = "casting" if bundled.casting_weight == 1 else f"{bundled.casting_weight:g}·casting"
         assert row["config"]["vector"] == f"[BoF | {th} | {bundled.shape_weight:g}·shape | {cw}]"
     else:
-        row = rows["combined+shape/knn"]
+        row = rows[f"combined+shape/{bundled.classifier}"]
+        assert row["config"]["vector"] == f"[BoF | {th} | {bundled.shape_weight:g}·shape]"
     assert rows["bof/knn"]["config"]["vector"] == "[BoF]" and rows["th/knn"]["config"]["vector"] == "[TH]"
     # independently: the bundled recipe fitted on each fold's training features
     pred = np.empty(len(data), dtype=object)

@@ -82,3 +82,73 @@ def test_nested_selection_scores_families_and_picks_the_casting_block(small_grid
     for tr, te in outer[:3]:
         inner = [f for f in fits if f[0] | f[1] == tr]
         assert len(inner) == 2 and all(not (a | b) & te for a, b in inner)
+
+
+def _write_manifest(folder, ids, kinds):
+    """A minimal ``ffc synth`` manifest giving each feature id its kind."""
+    import json
+
+    records = {}
+    for i, k in zip(ids, kinds):
+        step, fid = i.split("#")
+        records.setdefault(step, {"step": step, "kinds": {}})["kinds"][fid] = k
+    (folder / "manifest.json").write_text(json.dumps({"records": list(records.values())}))
+
+
+def test_kind_groups_keep_every_kind_on_one_side_of_outer_and_inner_folds(tmp_path, small_grids, monkeypatch):
+    d = _data()
+    # two kinds per class, each on every part: grouping by part would put every kind on both sides
+    kinds = [f"{lab}-{'ab'[j // 3]}" for i, lab in zip(range(len(d)), d.labels) for j in [int(d.ids[i][-1])]]
+    _write_manifest(tmp_path, d.ids, kinds)
+    groups = selection.kind_groups(d.ids, tmp_path)
+    assert len(set(groups)) == 6
+    assert all(len({kinds[i] for i in np.flatnonzero(groups == g)}) == 1 for g in set(groups))
+    splits = []
+    real = selection.fold_bof_vectors
+
+    def spy(pfhs, ids, train, test, n_words, params, bof_factory=None):
+        splits.append((np.asarray(train), np.asarray(test)))
+        return real(pfhs, ids, train, test, n_words, params, bof_factory)
+
+    monkeypatch.setattr(selection, "fold_bof_vectors", spy)
+    res = selection.nested_selection(d, Params(n_words=4, codebook_n_init=1), outer=2, inner=2, seed=0,
+                                     groups=groups, grouping=selection.Grouping.FEATURE_KIND)
+    assert res["grouped_by"] == "feature kind" and res["n_groups"] == 6 and res["n_parts"] == 12
+    assert len(splits) >= 2 * (2 + 1)
+    for tr, te in splits:  # no kind is both trained on and scored, in any inner or outer split
+        assert not {kinds[i] for i in tr} & {kinds[i] for i in te}
+    # every split by part instead shares kinds between its sides
+    by_part = selection.grouped_folds(d.labels, selection.part_groups(d.ids), 2, seed=0)
+    assert all({kinds[i] for i in tr} & {kinds[i] for i in te} for tr, te in by_part)
+
+
+def test_kind_groups_need_the_generator_manifest(tmp_path):
+    d = _data(n_parts=2)
+    with pytest.raises(ValueError, match="no manifest"):
+        selection.kind_groups(d.ids, tmp_path)
+    _write_manifest(tmp_path, d.ids[:-1], ["boss-x"] * (len(d) - 1))
+    with pytest.raises(ValueError, match="no feature kind for 1 features"):
+        selection.kind_groups(d.ids, tmp_path)
+    with pytest.raises(ValueError, match="needs the groups"):
+        selection.nested_selection(d, Params(), grouping=selection.Grouping.FEATURE_KIND)
+
+
+def test_the_selection_fits_a_temperature_to_each_learners_out_of_fold_votes(small_grids):
+    d = _data()
+    shipped = Params(n_words=4, codebook_n_init=1, classifier="gradient-boosting", n_estimators=20,
+                     vote_temperature=3.0)
+    res = selection.nested_selection(d, Params(n_words=4, codebook_n_init=1, vote_temperature=3.0), outer=3,
+                                     inner=2, seed=0, shipped=shipped)
+    assert "temperature" not in res["families"]["knn"]  # a neighbour count is not tempered
+    ship = res["shipped"]  # the fixed shipped recipe: scored, and its untempered votes given a temperature
+    assert ship["recipe"]["classifier"] == "gradient-boosting" and ship["recipe"]["vote_temperature"] == 1.0
+    assert 0.05 <= ship["temperature"] <= 20.0 and len(ship["fold_accuracy"]) == 3
+    assert ship["accuracy"] == 1.0  # the casting block carries the class
+    assert sum(b["count"] for b in ship["calibration_tempered"]["bins"]) == len(d)
+    for f in ("random-forest", "svm", "gradient-boosting"):
+        fam = res["families"][f]
+        assert 0.05 <= fam["temperature"] <= 20.0 and len(fam["temperature_per_fold"]) == 3
+        cal = fam["calibration_tempered"]
+        assert sum(b["count"] for b in cal["bins"]) == len(d)
+    # the candidates' votes are untempered whatever the base's default: the recipe carries T = 1
+    assert res["chosen"]["recipe"]["vote_temperature"] == 1.0

@@ -2,7 +2,8 @@
 
 ``reliability`` bins features by confidence and compares each bin's mean confidence with its accuracy;
 ``expected_calibration_error`` is the count-weighted mean gap (ECE). ``abstain_rate`` is the share of
-features below an abstain threshold and the accuracy of those kept.
+features below an abstain threshold and the accuracy of those kept. ``fit_temperature`` finds the
+temperature (``Params.vote_temperature``) that makes out-of-fold class probabilities most likely.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from typing import Sequence
 import numpy as np
 
 __all__ = ["ReliabilityBin", "reliability", "expected_calibration_error", "abstain_summary", "plot_reliability",
-           "calibration_block", "calibration_md"]
+           "calibration_block", "calibration_md", "fit_temperature"]
 
 
 @dataclass(frozen=True)
@@ -131,3 +132,35 @@ def calibration_md(block: dict[str, object], title: str) -> list[str]:
 def _num(x: float | None) -> str:
     """A 3-decimal figure, or "–" where there is nothing to measure (e.g. no uncertain feature)."""
     return "–" if x is None else f"{x:.3f}"
+
+
+def fit_temperature(votes: np.ndarray, true_index: Sequence[int], bounds: tuple[float, float] = (0.05, 20.0)) -> float:
+    """The temperature T minimising the negative log-likelihood of the true classes under p^(1/T).
+
+    Args:
+        votes: (n, C) float out-of-fold class probabilities (rows sum to 1).
+        true_index: (n,) int column of each feature's true class.
+        bounds: the range searched for T.
+
+    Returns:
+        T (1 when ``votes`` is empty). The label (a row's argmax) does not depend on it.
+    """
+    from scipy.optimize import minimize_scalar
+
+    from ffc_cad.learning.learners import temper
+
+    votes = np.asarray(votes, float)
+    idx = np.asarray(true_index, np.int64)
+    if votes.ndim != 2 or idx.shape != (len(votes),):
+        raise ValueError("votes must be (n, C) and true_index (n,)")
+    if not len(votes):
+        return 1.0
+    rows = np.arange(len(votes))
+
+    def nll(log_t: float) -> float:
+        p = temper(votes, float(np.exp(log_t)))[rows, idx]
+        return float(-np.log(np.clip(p, 1e-12, None)).mean())
+
+    res = minimize_scalar(nll, bounds=(np.log(bounds[0]), np.log(bounds[1])), method="bounded",
+                          options={"xatol": 1e-4})
+    return float(np.exp(res.x))

@@ -6,36 +6,46 @@ hyper-parameters crossed with the vector blocks (with and without the casting-en
 Every candidate is scored by the shipped code: :meth:`FeatureClassifier.fit_vectors` and
 :meth:`~FeatureClassifier.predict_vectors` on :func:`ffc_cad.learning.vectors.combined_vectors`.
 
-* **outer loop** (``outer`` folds, grouped by part so that no part is on both sides, stratified): the
+* **outer loop** (``outer`` folds, stratified, grouped so that no group is on both sides): the
   held-out fold is touched once per family, by the candidate that the inner loop chose;
 * **inner loop** (``inner`` folds of the outer training part, grouped the same way): each candidate's
   accuracy; the family's best (ties: the first in the grid) goes to the outer fold;
 * every split fits its own BoF codebook on its training features' PFHs only.
 
-The outer scores estimate how each family, *with its selection procedure*, does on parts it never
-saw. The family with the best outer accuracy wins; its hyper-parameters for the shipped model come
-from the same inner procedure run on all the training data.
+The groups (:class:`Grouping`) say what "unseen" means. Grouped by **part**, the outer scores estimate
+how each family, *with its selection procedure*, does on new parts of the training generator's own
+families. Grouped by **feature kind** (the generator's construction recipe: cored boss, drafted rib,
+stepped pad ...), every kind of a held-out fold is absent from its training side, so the scores
+estimate how a family does on a kind of feature it never saw: what the bundled model meets on other
+generators' parts and on real castings. The family with the best outer accuracy wins; its
+hyper-parameters for the shipped model come from the same inner procedure run on all the training
+data, grouped the same way.
 """
 
 from __future__ import annotations
 
+import json
 import time
 from dataclasses import dataclass, replace
+from enum import Enum
+from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import numpy as np
 from sklearn.model_selection import StratifiedGroupKFold
 
-from ffc_cad.evaluation.calibration import calibration_block
+from ffc_cad.evaluation.calibration import calibration_block, fit_temperature
 from ffc_cad.evaluation.data import EvalData
 from ffc_cad.evaluation.folds import class_order
 from ffc_cad.evaluation.runner import json_safe
 from ffc_cad.evaluation.vectors import fold_bof_vectors
 from ffc_cad.learning.classifier import FeatureClassifier
+from ffc_cad.learning.learners import KNN, temper
 from ffc_cad.learning.vectors import combined_vectors
 from ffc_cad.params import LEARNERS, Params
 
-__all__ = ["Candidate", "FAMILIES", "candidates", "part_groups", "grouped_folds", "nested_selection"]
+__all__ = ["Candidate", "FAMILIES", "Grouping", "candidates", "part_groups", "kind_groups", "grouped_folds",
+           "nested_selection"]
 
 #: learner families in order of preference on a tie (the paper's k-NN first)
 FAMILIES: tuple[str, ...] = LEARNERS
@@ -50,6 +60,13 @@ _GRIDS: dict[str, tuple[list[dict[str, Any]], tuple[float, ...]]] = {
 }
 
 
+class Grouping(str, Enum):
+    """What the folds keep on one side: the unit that is "unseen" in a held-out fold."""
+
+    PART = "part"  #: a part (all its features)
+    FEATURE_KIND = "feature kind"  #: a construction recipe of the generator (all its features, on every part)
+
+
 @dataclass(frozen=True)
 class Candidate:
     """One recipe of the grid: a family and the Params fields it sets."""
@@ -58,7 +75,8 @@ class Candidate:
     changes: tuple[tuple[str, Any], ...]
 
     def params(self, base: Params) -> Params:
-        return replace(base, classifier=self.family, **dict(self.changes))
+        # untempered votes: the temperature is fitted to them afterwards (whatever base's default is)
+        return replace(base, classifier=self.family, vote_temperature=1.0, **dict(self.changes))
 
     @property
     def name(self) -> str:
@@ -79,8 +97,34 @@ def part_groups(ids: Sequence[str]) -> np.ndarray:
     return idx.astype(np.int64)
 
 
+def kind_groups(ids: Sequence[str], dataset_dir: str | Path) -> np.ndarray:
+    """(n,) int group of each feature id ``"PART.step#feature"``: its feature kind, from ``ffc synth``'s manifest.
+
+    Args:
+        ids: feature ids of a generated set.
+        dataset_dir: the folder ``ffc synth`` wrote (its ``manifest.json`` lists each feature's kind).
+
+    Returns:
+        The index of each feature's kind among the sorted kinds.
+
+    Raises:
+        ValueError: no manifest, or a feature the manifest gives no kind.
+    """
+    path = Path(dataset_dir) / "manifest.json"
+    if not path.is_file():
+        raise ValueError(f"{path}: no manifest: feature kinds are known for ffc synth's sets only")
+    kind = {f"{r['step']}#{fid}": k for r in json.loads(path.read_text())["records"]
+            for fid, k in r.get("kinds", {}).items()}
+    missing = [i for i in ids if str(i) not in kind]
+    if missing:
+        raise ValueError(f"{path}: no feature kind for {len(missing)} features, e.g. {missing[0]}")
+    _, idx = np.unique([kind[str(i)] for i in ids], return_inverse=True)
+    return idx.astype(np.int64)
+
+
 def grouped_folds(labels: Sequence[str], groups: np.ndarray, n_folds: int, seed: int) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Stratified k-fold splits that keep each part on one side (``StratifiedGroupKFold``, shuffled)."""
+    """Stratified k-fold splits that keep each group (a part, a kind) on one side (``StratifiedGroupKFold``,
+    shuffled)."""
     y = np.asarray(labels)
     skf = StratifiedGroupKFold(n_splits=n_folds, shuffle=True, random_state=seed)
     return [(np.asarray(tr, np.int64), np.asarray(te, np.int64)) for tr, te in skf.split(np.zeros(len(y)), y, groups)]
@@ -93,11 +137,13 @@ def _block_vectors(data: EvalData, bof: np.ndarray, rows: np.ndarray, params: Pa
 
 
 def _score_split(data: EvalData, train: np.ndarray, test: np.ndarray, cands: Sequence[Candidate], base: Params,
-                 seconds: dict[str, float], confidences: dict[Candidate, np.ndarray] | None = None
+                 seconds: dict[str, float], confidences: dict[Candidate, np.ndarray] | None = None,
+                 votes: dict[Candidate, np.ndarray] | None = None, classes: Sequence[str] | None = None
                  ) -> dict[Candidate, np.ndarray]:
     """Predictions of every candidate on ``test``, trained on ``train`` (one codebook for all).
 
-    ``confidences``, when given, receives each candidate's confidence (its vote for the predicted label).
+    ``confidences``, when given, receives each candidate's confidence (its vote for the predicted label);
+    ``votes`` its (len(test), C) votes, columns in the order of ``classes``.
     """
     fv = fold_bof_vectors(data.pfh, data.ids, train, test, base.n_words, base)
     y_tr = [data.labels[i] for i in train]
@@ -108,9 +154,13 @@ def _score_split(data: EvalData, train: np.ndarray, test: np.ndarray, cands: Seq
         clf = FeatureClassifier(p).fit_vectors(_block_vectors(data, fv.train, train, p), y_tr)
         x_te = _block_vectors(data, fv.test, test, p)
         out[c] = np.asarray(clf.predict_vectors(x_te), dtype=object)
-        if confidences is not None:
-            votes = clf.votes_vectors(x_te)
-            confidences[c] = votes[np.arange(len(test)), np.searchsorted(clf.classes_, out[c].astype(str))]
+        if confidences is not None or votes is not None:
+            v = clf.votes_vectors(x_te)
+            if confidences is not None:
+                confidences[c] = v[np.arange(len(test)), np.searchsorted(clf.classes_, out[c].astype(str))]
+            if votes is not None:
+                cols = [list(clf.classes_).index(k) if k in clf.classes_ else -1 for k in classes]
+                votes[c] = np.where(np.asarray(cols) >= 0, v[:, cols], 0.0)
         seconds[c.family] = seconds.get(c.family, 0.0) + time.perf_counter() - t0
     return out
 
@@ -145,7 +195,9 @@ def _summary(labels: Sequence[str], pred: np.ndarray, folds: Sequence[tuple[np.n
 
 
 def nested_selection(data: EvalData, base: Params, *, outer: int = 5, inner: int = 3, seed: int = 0,
-                     reference: Params | None = None,
+                     reference: Params | None = None, shipped: Params | None = None,
+                     groups: np.ndarray | None = None,
+                     grouping: Grouping = Grouping.PART,
                      tick: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Run the nested cross-validation and choose the shipped recipe.
 
@@ -156,59 +208,127 @@ def nested_selection(data: EvalData, base: Params, *, outer: int = 5, inner: int
         inner: inner folds.
         seed: shuffling seed of the folds.
         reference: a fixed recipe (e.g. the previous bundled one) also scored on the outer folds.
+        shipped: the bundled model's recipe, scored on the outer folds as a fixed recipe; the
+            temperature of its untempered out-of-fold votes is fitted (``Params.vote_temperature``).
+        groups: (n,) int group of each feature for the outer and inner folds; default: its part.
+        grouping: what ``groups`` are (reported; :func:`kind_groups` gives :attr:`Grouping.FEATURE_KIND`).
         tick: called with a message after each outer fold.
 
     Returns:
         JSON-ready dict: ``families`` (outer scores, each fold's choice, the calibration of the
-        out-of-fold confidences at ``base.abstain_below``), ``reference``,
+        out-of-fold confidences at ``base.abstain_below``; for a learner other than the k-NN, the
+        temperature of its out-of-fold votes and their tempered calibration), ``reference``, ``shipped``,
         ``winner``, ``chosen`` (the winner's recipe from the inner procedure on all the data, and
         every candidate's accuracy there), ``seconds``.
     """
     t_start = time.perf_counter()
-    groups = part_groups(data.ids)
+    if groups is None:
+        if grouping is not Grouping.PART:
+            raise ValueError(f"grouping by {grouping.value} needs the groups")
+        groups = part_groups(data.ids)
+    groups = np.asarray(groups, dtype=np.int64)
+    if groups.shape != (len(data),):
+        raise ValueError(f"groups has shape {groups.shape}, expected ({len(data)},)")
     classes = class_order(data.labels)
     folds = grouped_folds(data.labels, groups, outer, seed)
     preds = {f: np.empty(len(data), dtype=object) for f in FAMILIES}
     conf = {f: np.zeros(len(data)) for f in FAMILIES}
+    oof_votes = {f: np.zeros((len(data), len(classes))) for f in FAMILIES}
+    fold_of = np.zeros(len(data), dtype=np.int64)
     ref_pred = np.empty(len(data), dtype=object)
+    ship = None if shipped is None else replace(shipped, vote_temperature=1.0)
+    ship_pred = np.empty(len(data), dtype=object)
+    ship_votes = np.zeros((len(data), len(classes)))
     choices: dict[str, list[str]] = {f: [] for f in FAMILIES}
     seconds: dict[str, float] = {}
     for k, (tr, te) in enumerate(folds):
         best, _ = _inner_choice(data, tr, groups, inner, seed, base, seconds)
         fams = list(best.values())
         got_conf: dict[Candidate, np.ndarray] = {}
-        got = _score_split(data, tr, te, fams, base, seconds, got_conf)
+        got_votes: dict[Candidate, np.ndarray] = {}
+        got = _score_split(data, tr, te, fams, base, seconds, got_conf, got_votes, classes)
+        fold_of[te] = k
         for f, c in best.items():
             preds[f][te] = got[c]
             conf[f][te] = got_conf[c]
+            oof_votes[f][te] = got_votes[c]
             choices[f].append(c.name)
         if reference is not None:
             fv = fold_bof_vectors(data.pfh, data.ids, tr, te, reference.n_words, reference)
             clf = FeatureClassifier(reference).fit_vectors(_block_vectors(data, fv.train, tr, reference),
                                                            [data.labels[i] for i in tr])
             ref_pred[te] = clf.predict_vectors(_block_vectors(data, fv.test, te, reference))
+        if ship is not None:
+            fv = fold_bof_vectors(data.pfh, data.ids, tr, te, ship.n_words, ship)
+            clf = FeatureClassifier(ship).fit_vectors(_block_vectors(data, fv.train, tr, ship),
+                                                      [data.labels[i] for i in tr])
+            x_te = _block_vectors(data, fv.test, te, ship)
+            ship_pred[te] = clf.predict_vectors(x_te)
+            v = clf.votes_vectors(x_te)
+            ship_votes[te] = v[:, [list(clf.classes_).index(c) for c in classes]]
         if tick:
             tick(f"outer fold {k + 1}/{outer}: " + ", ".join(f"{f} {np.mean(preds[f][te] == np.asarray(data.labels, dtype=object)[te]):.3f}"
                                                           for f in FAMILIES))
     y = np.asarray(data.labels, dtype=object)
     fam_out = {f: {**_summary(data.labels, preds[f], folds, classes), "chosen_per_fold": choices[f],
-                   "calibration": calibration_block(conf[f], preds[f] == y, base.abstain_below)} for f in FAMILIES}
+                   "calibration": calibration_block(conf[f], preds[f] == y, base.abstain_below),
+                   **({} if f == KNN else _tempered(oof_votes[f], preds[f], y, classes, fold_of, outer, base))}
+               for f in FAMILIES}
     # the winner: best outer accuracy; ties go to the family listed first (the paper's k-NN)
     winner = max(FAMILIES, key=lambda f: (fam_out[f]["accuracy"], -FAMILIES.index(f)))
     best_all, acc_all = _inner_choice(data, np.arange(len(data)), groups, inner, seed, base, seconds)
     chosen = best_all[winner].params(base)
     return json_safe({
-        "n_features": len(data), "n_parts": int(groups.max() + 1), "classes": classes,
-        "outer_folds": outer, "inner_folds": inner, "seed": seed, "grouped_by": "part",
+        "n_features": len(data), "n_parts": int(part_groups(data.ids).max() + 1),
+        "n_groups": int(len(np.unique(groups))), "classes": classes,
+        "outer_folds": outer, "inner_folds": inner, "seed": seed, "grouped_by": grouping.value,
         "grid": {f: [c.name for c in candidates(f)] for f in FAMILIES},
         "families": fam_out,
         "reference": None if reference is None else {**_summary(data.labels, ref_pred, folds, classes),
                                                      "recipe": _recipe(reference)},
+        "shipped": None if ship is None else _fixed_summary(data.labels, ship_pred, ship_votes, folds, fold_of,
+                                                           classes, ship, base),
         "winner": winner,
         "chosen": {"candidate": best_all[winner].name, "recipe": _recipe(chosen),
                    "inner_accuracy_on_all": acc_all},
         "seconds": {"total": time.perf_counter() - t_start, "fit_predict_by_family": seconds},
     })
+
+
+def _fixed_summary(labels: Sequence[str], pred: np.ndarray, votes: np.ndarray,
+                   folds: Sequence[tuple[np.ndarray, np.ndarray]], fold_of: np.ndarray, classes: Sequence[str],
+                   recipe: Params, base: Params) -> dict[str, Any]:
+    """Outer scores, calibration and (not for the k-NN vote) temperature of a fixed recipe."""
+    y = np.asarray(labels, dtype=object)
+    col = {c: i for i, c in enumerate(classes)}
+    conf = votes[np.arange(len(y)), [col[str(p)] for p in pred]]
+    out = {**_summary(labels, pred, folds, classes), "recipe": _recipe(recipe),
+           "calibration": calibration_block(conf, pred == y, base.abstain_below)}
+    if recipe.classifier != KNN:
+        out.update(_tempered(votes, pred, y, classes, fold_of, len(folds), base))
+    return out
+
+
+def _tempered(votes: np.ndarray, pred: np.ndarray, y: np.ndarray, classes: Sequence[str], fold_of: np.ndarray,
+              n_folds: int, base: Params) -> dict[str, Any]:
+    """The temperature of a family's out-of-fold votes, and their calibration once tempered.
+
+    The temperature reported is fitted to all the out-of-fold votes (what the shipped model takes);
+    the calibration of the tempered votes is cross-fitted: each outer fold's votes are tempered with
+    the temperature fitted to the other folds', so that no vote is judged by a fit that saw it.
+    """
+    col = {c: i for i, c in enumerate(classes)}
+    true_idx = np.asarray([col[str(v)] for v in y], dtype=np.int64)
+    tempered_conf = np.zeros(len(y))
+    per_fold = []
+    pred_idx = np.asarray([col[str(v)] for v in pred], dtype=np.int64)
+    for k in range(n_folds):
+        te = fold_of == k
+        t_k = fit_temperature(votes[~te], true_idx[~te])
+        per_fold.append(t_k)
+        tempered_conf[te] = temper(votes[te], t_k)[np.arange(int(te.sum())), pred_idx[te]]
+    return {"temperature": fit_temperature(votes, true_idx), "temperature_per_fold": per_fold,
+            "calibration_tempered": calibration_block(tempered_conf, pred == y, base.abstain_below)}
 
 
 def _recipe(p: Params) -> dict[str, Any]:

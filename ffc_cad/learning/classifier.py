@@ -11,7 +11,7 @@ from sklearn.utils.validation import check_is_fitted
 from threadpoolctl import threadpool_limits
 
 from ffc_cad.learning.bof import BagOfFeatures
-from ffc_cad.learning.learners import fit_learner
+from ffc_cad.learning.learners import fit_learner, temper
 from ffc_cad.learning.vectors import combined_vectors, vector_width
 from ffc_cad.params import Params
 
@@ -240,7 +240,7 @@ class FeatureClassifier(ClassifierMixin, BaseEstimator):
             proba = self.learner_.predict_proba(vectors)
         out = np.zeros((len(vectors), len(self.classes_)))
         out[:, np.asarray(self.learner_.classes_, dtype=np.int64)] = proba
-        return out
+        return temper(out, self.params_.vote_temperature)
 
     def votes_vectors(self, vectors: np.ndarray) -> np.ndarray:
         """Vote fractions of precomputed (n, d) vectors: (n, n_classes) float64.

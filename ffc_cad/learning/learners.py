@@ -22,7 +22,7 @@ from sklearn.svm import SVC
 
 from ffc_cad.params import LEARNERS, Params
 
-__all__ = ["KNN", "make_learner", "fit_learner"]
+__all__ = ["KNN", "make_learner", "fit_learner", "temper"]
 
 #: the paper's learner: :class:`ffc_cad.learning.classifier.FeatureClassifier`'s own K_N vote
 KNN = LEARNERS[0]
@@ -104,3 +104,23 @@ def fit_learner(params: Params, vectors: np.ndarray, labels: np.ndarray) -> Clas
     while len(_FITTED) > _FITTED_MAX:
         _FITTED.popitem(last=False)
     return learner
+
+
+def temper(proba: np.ndarray, temperature: float) -> np.ndarray:
+    """Temperature-scaled class probabilities: p^(1/T) over their row sum.
+
+    Args:
+        proba: (n, C) float class probabilities (rows sum to 1).
+        temperature: T > 0; 1 returns ``proba`` itself, T > 1 moves the rows towards uniform.
+
+    Returns:
+        (n, C) float rows summing to 1, with the order of each row's entries (so its argmax) unchanged.
+    """
+    if temperature == 1.0:
+        return proba
+    # in logs, so that 1e-300 ** (1/T) neither underflows to a zero row nor loses the order of small votes
+    logp = np.log(np.clip(proba, 1e-300, None)) / temperature
+    logp -= logp.max(axis=1, keepdims=True)
+    out = np.exp(logp)
+    out[proba <= 0] = 0.0
+    return out / out.sum(axis=1, keepdims=True)
