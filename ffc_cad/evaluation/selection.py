@@ -16,8 +16,8 @@ The groups (:class:`Grouping`) say what "unseen" means. Grouped by **part**, the
 how each family, *with its selection procedure*, does on new parts of the training generator's own
 families. Grouped by **feature kind** (the generator's construction recipe: cored boss, drafted rib,
 stepped pad ...), every kind of a held-out fold is absent from its training side, so the scores
-estimate how a family does on a kind of feature it never saw: what the bundled model meets on other
-generators' parts and on real castings. The family with the best outer accuracy wins; its
+estimate how a family does on a kind of feature it never saw (harsher than other generators' parts
+turned out to be: see the README, *Accuracy on unseen parts*). The family with the best outer accuracy wins; its
 hyper-parameters for the shipped model come from the same inner procedure run on all the training
 data, grouped the same way.
 """
