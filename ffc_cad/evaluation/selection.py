@@ -38,7 +38,7 @@ from ffc_cad.evaluation.calibration import calibration_block, fit_temperature
 from ffc_cad.evaluation.data import EvalData
 from ffc_cad.evaluation.folds import class_order
 from ffc_cad.evaluation.runner import json_safe
-from ffc_cad.evaluation.vectors import fold_bof_vectors
+from ffc_cad.evaluation.vectors import FoldVectors, fold_bof_vectors
 from ffc_cad.learning.classifier import FeatureClassifier
 from ffc_cad.learning.learners import KNN, temper
 from ffc_cad.learning.vectors import combined_vectors
@@ -138,14 +138,15 @@ def _block_vectors(data: EvalData, bof: np.ndarray, rows: np.ndarray, params: Pa
 
 def _score_split(data: EvalData, train: np.ndarray, test: np.ndarray, cands: Sequence[Candidate], base: Params,
                  seconds: dict[str, float], confidences: dict[Candidate, np.ndarray] | None = None,
-                 votes: dict[Candidate, np.ndarray] | None = None, classes: Sequence[str] | None = None
-                 ) -> dict[Candidate, np.ndarray]:
-    """Predictions of every candidate on ``test``, trained on ``train`` (one codebook for all).
+                 votes: dict[Candidate, np.ndarray] | None = None, classes: Sequence[str] | None = None,
+                 fv: FoldVectors | None = None) -> dict[Candidate, np.ndarray]:
+    """Predictions of every candidate on ``test``, trained on ``train`` (one codebook for all: ``fv``, or
+    fitted here with ``base``'s).
 
     ``confidences``, when given, receives each candidate's confidence (its vote for the predicted label);
     ``votes`` its (len(test), C) votes, columns in the order of ``classes``.
     """
-    fv = fold_bof_vectors(data.pfh, data.ids, train, test, base.n_words, base)
+    fv = fv or fold_bof_vectors(data.pfh, data.ids, train, test, base.n_words, base)
     y_tr = [data.labels[i] for i in train]
     out = {}
     for c in cands:
@@ -159,10 +160,32 @@ def _score_split(data: EvalData, train: np.ndarray, test: np.ndarray, cands: Seq
             if confidences is not None:
                 confidences[c] = v[np.arange(len(test)), np.searchsorted(clf.classes_, out[c].astype(str))]
             if votes is not None:
-                cols = [list(clf.classes_).index(k) if k in clf.classes_ else -1 for k in classes]
-                votes[c] = np.where(np.asarray(cols) >= 0, v[:, cols], 0.0)
+                votes[c] = _in_class_order(clf, v, classes)
         seconds[c.family] = seconds.get(c.family, 0.0) + time.perf_counter() - t0
     return out
+
+
+def _in_class_order(clf: FeatureClassifier, votes: np.ndarray, classes: Sequence[str]) -> np.ndarray:
+    """(n, C) ``votes`` of ``clf`` with their columns in the order of ``classes`` (0 for a class it lacks)."""
+    cols = np.asarray([list(clf.classes_).index(k) if k in clf.classes_ else -1 for k in classes])
+    return np.where(cols >= 0, votes[:, cols], 0.0)
+
+
+def _codebook_key(p: Params) -> tuple[int, int, int]:
+    """What a fold's codebook depends on (:func:`ffc_cad.evaluation.vectors.default_bof_factory`)."""
+    return p.n_words, p.seed, p.codebook_n_init
+
+
+def _fit_fixed(data: EvalData, train: np.ndarray, test: np.ndarray, recipe: Params, fv_base: FoldVectors,
+               base: Params, classes: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
+    """Labels and (len(test), C) votes of a fixed recipe trained on ``train`` (``fv_base`` reused when its
+    codebook is the recipe's)."""
+    fv = fv_base if _codebook_key(recipe) == _codebook_key(base) else fold_bof_vectors(
+        data.pfh, data.ids, train, test, recipe.n_words, recipe)
+    clf = FeatureClassifier(recipe).fit_vectors(_block_vectors(data, fv.train, train, recipe),
+                                                [data.labels[i] for i in train])
+    x_te = _block_vectors(data, fv.test, test, recipe)
+    return clf.predict_vectors(x_te), _in_class_order(clf, clf.votes_vectors(x_te), classes)
 
 
 def _inner_choice(data: EvalData, rows: np.ndarray, groups: np.ndarray, n_inner: int, seed: int, base: Params,
@@ -234,7 +257,6 @@ def nested_selection(data: EvalData, base: Params, *, outer: int = 5, inner: int
     preds = {f: np.empty(len(data), dtype=object) for f in FAMILIES}
     conf = {f: np.zeros(len(data)) for f in FAMILIES}
     oof_votes = {f: np.zeros((len(data), len(classes))) for f in FAMILIES}
-    fold_of = np.zeros(len(data), dtype=np.int64)
     ref_pred = np.empty(len(data), dtype=object)
     ship = None if shipped is None else replace(shipped, vote_temperature=1.0)
     ship_pred = np.empty(len(data), dtype=object)
@@ -246,33 +268,24 @@ def nested_selection(data: EvalData, base: Params, *, outer: int = 5, inner: int
         fams = list(best.values())
         got_conf: dict[Candidate, np.ndarray] = {}
         got_votes: dict[Candidate, np.ndarray] = {}
-        got = _score_split(data, tr, te, fams, base, seconds, got_conf, got_votes, classes)
-        fold_of[te] = k
+        fv = fold_bof_vectors(data.pfh, data.ids, tr, te, base.n_words, base)  # shared by every recipe
+        got = _score_split(data, tr, te, fams, base, seconds, got_conf, got_votes, classes, fv)
         for f, c in best.items():
             preds[f][te] = got[c]
             conf[f][te] = got_conf[c]
             oof_votes[f][te] = got_votes[c]
             choices[f].append(c.name)
         if reference is not None:
-            fv = fold_bof_vectors(data.pfh, data.ids, tr, te, reference.n_words, reference)
-            clf = FeatureClassifier(reference).fit_vectors(_block_vectors(data, fv.train, tr, reference),
-                                                           [data.labels[i] for i in tr])
-            ref_pred[te] = clf.predict_vectors(_block_vectors(data, fv.test, te, reference))
+            ref_pred[te], _ = _fit_fixed(data, tr, te, reference, fv, base, classes)
         if ship is not None:
-            fv = fold_bof_vectors(data.pfh, data.ids, tr, te, ship.n_words, ship)
-            clf = FeatureClassifier(ship).fit_vectors(_block_vectors(data, fv.train, tr, ship),
-                                                      [data.labels[i] for i in tr])
-            x_te = _block_vectors(data, fv.test, te, ship)
-            ship_pred[te] = clf.predict_vectors(x_te)
-            v = clf.votes_vectors(x_te)
-            ship_votes[te] = v[:, [list(clf.classes_).index(c) for c in classes]]
+            ship_pred[te], ship_votes[te] = _fit_fixed(data, tr, te, ship, fv, base, classes)
         if tick:
             tick(f"outer fold {k + 1}/{outer}: " + ", ".join(f"{f} {np.mean(preds[f][te] == np.asarray(data.labels, dtype=object)[te]):.3f}"
                                                           for f in FAMILIES))
     y = np.asarray(data.labels, dtype=object)
     fam_out = {f: {**_summary(data.labels, preds[f], folds, classes), "chosen_per_fold": choices[f],
                    "calibration": calibration_block(conf[f], preds[f] == y, base.abstain_below),
-                   **({} if f == KNN else _tempered(oof_votes[f], preds[f], y, classes, fold_of, outer, base))}
+                   **({} if f == KNN else _tempered(oof_votes[f], preds[f], y, classes, folds, base))}
                for f in FAMILIES}
     # the winner: best outer accuracy; ties go to the family listed first (the paper's k-NN)
     winner = max(FAMILIES, key=lambda f: (fam_out[f]["accuracy"], -FAMILIES.index(f)))
@@ -286,8 +299,8 @@ def nested_selection(data: EvalData, base: Params, *, outer: int = 5, inner: int
         "families": fam_out,
         "reference": None if reference is None else {**_summary(data.labels, ref_pred, folds, classes),
                                                      "recipe": _recipe(reference)},
-        "shipped": None if ship is None else _fixed_summary(data.labels, ship_pred, ship_votes, folds, fold_of,
-                                                           classes, ship, base),
+        "shipped": None if ship is None else _fixed_summary(data.labels, ship_pred, ship_votes, folds, classes,
+                                                           ship, base),
         "winner": winner,
         "chosen": {"candidate": best_all[winner].name, "recipe": _recipe(chosen),
                    "inner_accuracy_on_all": acc_all},
@@ -296,8 +309,8 @@ def nested_selection(data: EvalData, base: Params, *, outer: int = 5, inner: int
 
 
 def _fixed_summary(labels: Sequence[str], pred: np.ndarray, votes: np.ndarray,
-                   folds: Sequence[tuple[np.ndarray, np.ndarray]], fold_of: np.ndarray, classes: Sequence[str],
-                   recipe: Params, base: Params) -> dict[str, Any]:
+                   folds: Sequence[tuple[np.ndarray, np.ndarray]], classes: Sequence[str], recipe: Params,
+                   base: Params) -> dict[str, Any]:
     """Outer scores, calibration and (not for the k-NN vote) temperature of a fixed recipe."""
     y = np.asarray(labels, dtype=object)
     col = {c: i for i, c in enumerate(classes)}
@@ -305,12 +318,12 @@ def _fixed_summary(labels: Sequence[str], pred: np.ndarray, votes: np.ndarray,
     out = {**_summary(labels, pred, folds, classes), "recipe": _recipe(recipe),
            "calibration": calibration_block(conf, pred == y, base.abstain_below)}
     if recipe.classifier != KNN:
-        out.update(_tempered(votes, pred, y, classes, fold_of, len(folds), base))
+        out.update(_tempered(votes, pred, y, classes, folds, base))
     return out
 
 
-def _tempered(votes: np.ndarray, pred: np.ndarray, y: np.ndarray, classes: Sequence[str], fold_of: np.ndarray,
-              n_folds: int, base: Params) -> dict[str, Any]:
+def _tempered(votes: np.ndarray, pred: np.ndarray, y: np.ndarray, classes: Sequence[str],
+              folds: Sequence[tuple[np.ndarray, np.ndarray]], base: Params) -> dict[str, Any]:
     """The temperature of a family's out-of-fold votes, and their calibration once tempered.
 
     The temperature reported is fitted to all the out-of-fold votes (what the shipped model takes);
@@ -322,11 +335,10 @@ def _tempered(votes: np.ndarray, pred: np.ndarray, y: np.ndarray, classes: Seque
     tempered_conf = np.zeros(len(y))
     per_fold = []
     pred_idx = np.asarray([col[str(v)] for v in pred], dtype=np.int64)
-    for k in range(n_folds):
-        te = fold_of == k
-        t_k = fit_temperature(votes[~te], true_idx[~te])
+    for tr, te in folds:
+        t_k = fit_temperature(votes[tr], true_idx[tr])
         per_fold.append(t_k)
-        tempered_conf[te] = temper(votes[te], t_k)[np.arange(int(te.sum())), pred_idx[te]]
+        tempered_conf[te] = temper(votes[te], t_k)[np.arange(len(te)), pred_idx[te]]
     return {"temperature": fit_temperature(votes, true_idx), "temperature_per_fold": per_fold,
             "calibration_tempered": calibration_block(tempered_conf, pred == y, base.abstain_below)}
 
