@@ -3,7 +3,7 @@
 The parent process validates the features, writes each feature's faces as a small BREP compound and
 sizes its mesh (:func:`ffc_cad.mesh.sizing.edge_length_for`: the target edge, longer for large
 features). Each worker reads a compound, meshes it along :data:`ffc_cad.cad.tessellate.MESH_CHAIN`
-(gmsh Frontal-Delaunay, gmsh Delaunay, gmsh per face, OCCT BRepMesh) within a time budget per
+(gmsh Frontal-Delaunay, gmsh Delaunay, gmsh per face, OCCT BRepMesh) within a CPU-time budget per
 feature (:func:`ffc_cad.workers.job_budget_s`), and computes the descriptors. A feature that no
 strategy meshes, or whose mesh is too small for key points, comes back with an ``error`` and no
 descriptor; the other features are unaffected.

@@ -109,7 +109,7 @@ def describe_features(
 ) -> list[DescribedFeature]:
     """Tessellate and describe the features of a STEP/BREP part, in parallel worker processes.
 
-    Each feature is meshed along the fallback chain within its time budget
+    Each feature is meshed along the fallback chain within its CPU-time budget
     (:mod:`ffc_cad.featurejobs`); one that still fails comes back with ``error`` set, and the others
     are described as usual.
 

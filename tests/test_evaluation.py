@@ -265,6 +265,44 @@ def test_disk_cache_roundtrip(tmp_path):
     assert load_part_entry(tmp_path, k1) is None
 
 
+def test_cache_key_follows_what_describes_and_nothing_else():
+    """A classifier setting leaves the key alone (the training set is not described again); every
+    module the description runs through, from the part's reading to the descriptors, is in it."""
+    import ast
+
+    from ffc_cad.evaluation.cache import cache_key, code_files
+
+    base = cache_key(Params(), "abc")
+    assert cache_key(Params(vote_temperature=2.0, k_neighbors=9), "abc") == base
+    assert cache_key(Params(target_edge_mm=0.7), "abc") != base
+    root = Path(__file__).resolve().parents[1] / "ffc_cad"
+    hashed = {f.resolve() for f in code_files()}
+
+    def imported(path: Path) -> set[Path]:
+        out = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("ffc_cad"):
+                rel = Path(*node.module.split(".")[1:])
+                for cand in (root / rel.with_suffix(".py"), root / rel / "__init__.py"):
+                    if cand.is_file():
+                        out.add(cand.resolve())
+        return out
+
+    # what the worker job and the feature sizing import, transitively (the errors, extras and the
+    # settings' class hold no step of the computation)
+    seen, todo = set(), [root / "featurejobs.py"]
+    while todo:
+        f = todo.pop()
+        if f in seen:
+            continue
+        seen.add(f)
+        todo += sorted(imported(f) - seen)
+    exempt = {root / n for n in ("errors.py", "extras.py", "params.py", "featuremap.py", "fileio.py",
+                                 "cad/_quiet.py", "__init__.py", "mesh/__init__.py", "cad/__init__.py")}
+    missing = sorted(str(f.relative_to(root)) for f in seen - hashed - {e.resolve() for e in exempt})
+    assert missing == []
+
+
 def test_progress_bar_silent_without_terminal():
     import io
 

@@ -45,18 +45,52 @@ def test_hung_attempt_is_killed_and_the_next_attempt_runs(tmp_path: Path) -> Non
     wall = time.monotonic() - t0
     # the hung first attempt of every job got a third of the budget, then the chain went on
     for o in out:
-        assert o.failures[0][0] == "gmsh-hang" and "did not finish within 2.0 s" in o.failures[0][1]
+        assert o.failures[0] == ("gmsh-hang", "did not finish within 2.0 s of CPU time")
     assert [o.ok for o in out] == [True, True, False, False]
     assert out[0].attempt == "second" and out[1].attempt == "second"
     assert out[2].error == "too small for key points" and len(out[2].failures) == 2  # final: no third try
     assert out[3].error == "cannot mesh with third" and [f[0] for f in out[3].failures] == ["gmsh-hang", "second",
                                                                                            "third"]
-    assert all(o.seconds >= 2.0 for o in out)
+    assert all(o.seconds >= 2.0 and o.cpu_seconds >= 2.0 for o in out)
     assert wall < 30
     # every worker that ever ran, including the killed ones with gmsh in them, is gone
     pids = [int(p.name) for p in tmp_path.iterdir()]
     assert len(pids) >= 4  # 4 hung attempts killed, so at least 4 distinct worker processes
     assert wait_dead(pids) == []
+
+
+def test_a_waiting_attempt_is_stopped_by_the_wall_clock_net(tmp_path: Path) -> None:
+    from ffc_cad.workers import WALL_PER_CPU
+
+    with worker_pool(1) as pool:
+        (out,) = run_with_fallbacks(pool, hang_unless_fallback, [(str(tmp_path), "ok")], ["sleep-hang", "second"],
+                                    budget_s=1.0)
+    assert out.ok and out.attempt == "second"
+    (name, reason), = out.failures
+    # half the CPU budget, stopped at WALL_PER_CPU times that on the wall clock, having used almost no CPU
+    assert name == "sleep-hang" and reason.startswith(f"did not finish within {0.5 * WALL_PER_CPU:.1f} s of wall clock")
+    assert out.cpu_seconds == pytest.approx(0.5, abs=0.01) and out.seconds >= 0.5 * WALL_PER_CPU
+
+
+def test_a_busy_machine_does_not_change_which_attempt_succeeds(tmp_path: Path) -> None:
+    """An attempt that needs 1.2 s of CPU with a 2 s share succeeds though the machine is so loaded
+    that it takes longer than 2 s of wall clock: the budget counts its work, not the clock."""
+    n_load = 3 * (os.cpu_count() or 1)  # three CPU-bound processes per core besides the worker
+    load = [subprocess.Popen([sys.executable, "-c", "import time\nend = time.time() + 30\nwhile time.time() < end: pass"])
+            for _ in range(n_load)]
+    try:
+        with worker_pool(1) as pool:
+            t0 = time.monotonic()
+            (out,) = run_with_fallbacks(pool, hang_unless_fallback, [(str(tmp_path), "ok")], ["busy-1.2", "second"],
+                                        budget_s=4.0)
+            wall = time.monotonic() - t0
+    finally:
+        for p in load:
+            p.kill()
+            p.wait()
+    assert out.ok and out.attempt == "busy-1.2", out.failures
+    assert out.cpu_seconds == pytest.approx(1.2, abs=0.3)
+    assert wall > 2.0  # the load really stretched it past its share of the clock
 
 
 def test_results_do_not_depend_on_the_number_of_workers(tmp_path: Path) -> None:
@@ -184,7 +218,7 @@ def test_real_gmsh_loop_is_killed_and_brepmesh_takes_over(tmp_path: Path) -> Non
         pytest.skip(f"gmsh {gmsh.__version__} meshes this bump; the stand-in tests cover the timeout path")
     assert out.ok, out.failures
     assert out.attempt == "occt-brepmesh"
-    assert out.failures == [("gmsh-frontal-delaunay", "did not finish within 30.0 s")]
+    assert out.failures == [("gmsh-frontal-delaunay", "did not finish within 30.0 s of CPU time")]  # gmsh loops computing
     mesh = out.value.mesh
     p = mesh.vertices[mesh.triangles]
     area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()

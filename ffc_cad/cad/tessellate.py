@@ -13,7 +13,7 @@ its model. gmsh surface tags are mapped back to ``FaceN`` by area and centre of 
 
 gmsh can loop for ever on some B-spline faces (seen on a generated bump: no error, no end), and this
 module meshes in the calling process. The pipeline therefore runs it in spawned worker processes
-under a time budget, with a chain of fallbacks (:class:`MeshStrategy`; see
+under a CPU-time budget, with a chain of fallbacks (:class:`MeshStrategy`; see
 :mod:`ffc_cad.featurejobs` and :mod:`ffc_cad.workers`).
 """
 

@@ -19,10 +19,14 @@ import numpy as np
 
 from ffc_cad.params import Params
 
-__all__ = ["CachedDescriptor", "source_hash", "code_version", "cache_key", "save_part", "load_part_entry"]
+__all__ = ["CachedDescriptor", "source_hash", "code_files", "code_version", "cache_key", "save_part", "load_part_entry"]
 
-#: Modules (relative to the ffc_cad package) whose code determines the cached meshes and descriptors.
-_CODE = ("pipeline.py", "params.py", "cad/tessellate.py", "cad/reader.py", "mesh/surface.py", "descriptors")
+#: Modules (relative to the ffc_cad package) whose code determines the cached meshes and descriptors:
+#: reading, the feature's mesh size and meshing chain, the mesh and the descriptors. Not ``params.py``:
+#: the key holds :meth:`Params.descriptor_dict`, every setting that describes, so a changed classifier
+#: default (or a docstring there) does not re-describe a training set (8 minutes).
+_CODE = ("pipeline.py", "featurejobs.py", "workers.py", "cad/reader.py", "cad/occt.py", "cad/tessellate.py",
+         "cad/brepmesh.py", "mesh/surface.py", "mesh/sizing.py", "descriptors")
 
 _SCHEMA = "ffc-eval-cache/3"
 _DESCRIPTOR_ARRAYS = ("keypoints", "keypoint_xyz", "pfh", "th", "shape", "casting")
@@ -50,13 +54,20 @@ def source_hash(*paths: Path) -> str:
     return h.hexdigest()
 
 
-def code_version() -> str:
-    """SHA-256 of the source of the tessellation and descriptor code (see ``_CODE``)."""
+def code_files() -> list[Path]:
+    """The source files :func:`code_version` hashes (see ``_CODE``)."""
     root = Path(__file__).resolve().parents[1]
     files: list[Path] = []
     for rel in _CODE:
         p = root / rel
         files += sorted(p.glob("*.py")) if p.is_dir() else ([p] if p.is_file() else [])
+    return files
+
+
+def code_version() -> str:
+    """SHA-256 of the source of the tessellation and descriptor code (see ``_CODE``)."""
+    root = Path(__file__).resolve().parents[1]
+    files = code_files()
     h = hashlib.sha256()
     for f in files:
         h.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
