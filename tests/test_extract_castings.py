@@ -241,3 +241,13 @@ def test_a_boss_on_a_coaxial_collar_keeps_its_own_foot_fillet() -> None:
     collar = next(g for g in groups if collar_side <= g)
     assert spout is not collar
     assert foot <= spout and not foot & collar
+
+
+def test_coaxial_pieces_of_a_turned_body_are_not_proposed() -> None:
+    # benchmarks/holdout3's valve body: a pipe whose coaxial pieces the sharp-junction split cut apart.
+    # One of them touches the body as well as its coaxial neighbour; joined as steps of one turned
+    # piece, they outweigh the base and are dropped as the body they are, so the proposals are the five
+    # labelled features, face for face (one false proposal before)
+    fmap = load_feature_map(Path(__file__).resolve().parents[1] / "benchmarks" / "holdout3" / "parts" / "h3_000.features.json")
+    found = extract_features(load_part(fmap.part_path()))
+    assert sorted(tuple(sorted(f.faces)) for f in found) == sorted(tuple(sorted(t.faces)) for t in fmap.features)

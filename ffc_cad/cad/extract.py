@@ -42,8 +42,10 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
    other (concave edges sharper than [sharp_split_deg] between protruding regions; pieces that stick
    out nowhere are merged back), and joined again where the split cut one feature apart: a
    protrusion touching nothing but another one and rising above the face it stands on by at most
-   [terrace_max_height_ratio] of its extent, or sharing the axis of its convex cylinder or cone side,
-   is a step of it (a stepped pad, a stepped boss; merged from the top down);
+   [terrace_max_height_ratio] of its extent is a step of it (a stepped pad; merged from the top down);
+   one touching one other protrusion (and maybe the body) and sharing the axis of its convex cylinder
+   or cone side is a step of it too (a stepped boss; the coaxial pieces of a turned body, joined, are
+   then dropped as the body they are);
    one touching only a boss and the body, within [boss_reach_other] radii of the boss's axis, whose
    height falls away from the axis (outer third at most [gusset_max_end_height] of its height) is a
    gusset of the boss (a rib running into a boss keeps its height and stays a feature). A component
@@ -443,8 +445,9 @@ def _merge_terraces_and_braces(graph: FaceGraph, label: np.ndarray, p: "ExtractP
     * A *terrace*: a protrusion that touches nothing but one other protrusion and stands on it as a low
       step (:func:`_terrace_of`) is that protrusion's step (a stepped pad, a seat on a pad). Merged from
       the top down, so that a stack of steps becomes one feature.
-    * A *stepped boss*: a protrusion that touches nothing but one other one and shares the axis of its
-      convex cylinder or cone side with it (:func:`_coaxial_step_of`) is the upper step of that boss.
+    * A *stepped boss*: a protrusion that touches one other one (and maybe the body: a step whose
+      foot fillet reaches the body) and shares the axis of its convex cylinder or cone side with it
+      (:func:`_coaxial_step_of`) is the upper step of that boss.
     * A *brace*: a protrusion that touches only one other protrusion and the body, and is a gusset of
       it (:func:`_brace_of`), is part of that boss (a gusseted screw boss is one feature; a rib running
       into a boss keeps its height, reaches further and stays a feature of its own).
@@ -467,7 +470,7 @@ def _merge_terraces_and_braces(graph: FaceGraph, label: np.ndarray, p: "ExtractP
                 continue
             (q,) = others
             fc, fq = np.flatnonzero(out == c), np.flatnonzero(out == q)
-            if (-1 not in contacts[c] and (_terrace_of(graph, fc, fq, p) or _coaxial_step_of(graph, fc, fq, p))) \
+            if (-1 not in contacts[c] and _terrace_of(graph, fc, fq, p)) or _coaxial_step_of(graph, fc, fq, p) \
                     or _brace_of(graph, fc, fq, p):
                 out[fc] = q
                 merged = True
