@@ -11,10 +11,11 @@ comparison it scores the model trained on the generated set alone (the training 
 model) on the same features. Nothing is chosen by these numbers: they are reported once.
 
 Writes ``OUT/real-lopo.json`` and ``OUT/real-lopo.md`` (per part, per class, confusion, the command,
-the recipe). Skips with a message when ``../shared/realparts`` is absent.
+the recipe). Skips with a message when ``../shared/realparts`` is absent. Descriptions go through the
+evaluation cache (``$FFC_EVAL_CACHE``, default ``build/figures/eval-cache``, shared with ``make figures``
+and ``benchmarks/select_classifier.py``).
 
-    FFC_WORKERS=1 FFC_EVAL_CACHE=/tmp/ffc-eval-cache .venv/bin/python benchmarks/real_lopo.py \\
-        --out docs/evaluation/real-lopo
+    FFC_WORKERS=1 .venv/bin/python benchmarks/real_lopo.py --out docs/evaluation/real-lopo
 """
 
 from __future__ import annotations
@@ -74,7 +75,8 @@ def run(synth_dir: Path, real_dir: Path, workers: int | None) -> dict:
     from ffc_cad.params import Params
 
     params = Params()  # what `ffc train` (and so `make model`) trains with
-    cache = os.environ.get("FFC_EVAL_CACHE")
+    # the cache `make figures` and benchmarks/select_classifier.py fill: the training set is described once
+    cache = os.environ.get("FFC_EVAL_CACHE", str(ROOT / "build" / "figures" / "eval-cache"))
     timings = {}
     t0 = time.perf_counter()
     synth = load_eval_data(synth_dir, params, cache_dir=cache, workers=workers)
