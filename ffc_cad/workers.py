@@ -50,7 +50,11 @@ except ImportError:  # Windows: no CPU-time limit, the wall clock is the budget
 __all__ = ["FinalError", "JobOutcome", "default_workers", "job_budget_s", "worker_pool", "shared_pool",
            "start_shared_pool", "stop_shared_pool", "run_with_fallbacks"]
 
-_DEFAULT_BUDGET_S = 120.0
+#: 4 attempts of 60 s each. The slowest feature of the bundled model's training set (a generated bump,
+#: benchmarks/data/slow_bump.brep) takes 28.6-31 s of CPU time in gmsh Frontal-Delaunay from run to
+#: run (benchmarks/load_invariance.py); with 30 s shares it was meshed by Frontal-Delaunay in one run
+#: and by Delaunay in the next, so the first attempt's share is kept well clear of it
+_DEFAULT_BUDGET_S = 240.0
 #: wall-clock safety net of an attempt, in multiples of its CPU-time share (a busy machine slows an
 #: attempt down by the number of processes per core; an attempt that sleeps or waits is still stopped)
 WALL_PER_CPU = 4.0
@@ -99,7 +103,7 @@ def default_workers() -> int:
 
 
 def job_budget_s() -> float:
-    """CPU seconds one job may take over all its attempts: ``FFC_MESH_TIMEOUT`` or 120."""
+    """CPU seconds one job may take over all its attempts: ``FFC_MESH_TIMEOUT`` or 240."""
     try:
         return max(1.0, float(os.environ.get("FFC_MESH_TIMEOUT", _DEFAULT_BUDGET_S)))
     except ValueError:
@@ -270,7 +274,7 @@ def run_with_fallbacks(
     """Run ``fn(job, attempt)`` in the pool for every job, falling back along ``attempts``.
 
     Each attempt of a job gets an equal share of what is left of its CPU-time budget (4 attempts,
-    120 s: 30 s each; a quick failure leaves more to the next ones); when it has used it, its worker is
+    240 s: 60 s each; a quick failure leaves more to the next ones); when it has used it, its worker is
     killed and the next attempt starts. The wall clock stops an attempt only at [WALL_PER_CPU] times
     its share (see the module docstring), so a busy machine does not change which attempt succeeds.
 

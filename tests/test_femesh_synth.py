@@ -31,7 +31,7 @@ def generated(tmp_path_factory) -> Path:
 
 @pytest.mark.slow
 def test_generated_parts_meet_the_rules(generated: Path) -> None:
-    # the default FFC_MESH_TIMEOUT (60 s per 100 faces): a shorter one fails sound parts on a loaded machine
+    # the default FFC_MESH_TIMEOUT (240 s per 100 faces): a shorter one fails sound parts on a loaded machine
     meshed, timed_out, n_circles, n_ridges = [], [], 0, 0
     for step in sorted(generated.glob("*.step")):
         out = step.with_suffix(".inp")

@@ -220,7 +220,7 @@ def _load(path: Path, msh: bool) -> MeshData:
 
 def mesh_with_gmsh(part: CadPart, features: list[LabelledFeature], rules: MeshRules, targets: RuleTargets,
                    volume: bool, msh: bool, apply_rules: bool = True) -> MeshData:
-    """:func:`mesh_in_process` in a forked child watched by a timeout (``FFC_MESH_TIMEOUT``, default 120 s
+    """:func:`mesh_in_process` in a forked child watched by a timeout (``FFC_MESH_TIMEOUT``, default 240 s
     per 100 faces): gmsh can loop for ever on some B-spline faces (with or without rules), and that must
     be a one-line error, not a hung command. The child is killed on the timeout and on any exception in
     the parent (Ctrl-C included), so no gmsh is left running.
