@@ -4,8 +4,8 @@ Which meshing attempt of :data:`ffc_cad.cad.tessellate.MESH_CHAIN` succeeds deci
 so its descriptors. ``benchmarks/data/slow_bump.brep`` is the slowest feature of the bundled model's
 training set (``make model``: part_0094's ``other-1``, a generated free-form bump that gmsh
 Frontal-Delaunay meshes in 20-27 s, near the first attempt's 30 s share of the 120 s budget). This
-command describes it through the real worker pool and fallback chain (:func:`ffc_cad.workers.run_with_fallbacks`
-with :func:`ffc_cad.featurejobs.run_feature_job`), once on an idle machine and once while
+command describes it as the pipeline does (:func:`ffc_cad.featurejobs.feature_jobs` and
+:func:`ffc_cad.featurejobs.run_feature_jobs`: the real worker pool and fallback chain), once on an idle machine and once while
 ``--load`` CPU-bound processes per core run beside it, and reports for each the attempt that meshed it,
 the failed attempts, its CPU and wall seconds in the worker (all attempts), and a digest of its
 descriptor arrays. Run at an older commit (before the CPU-time budget) it reports no CPU seconds.
@@ -44,21 +44,20 @@ def _digest(desc: Any) -> str:
 
 
 def describe_once(brep: Path) -> dict[str, Any]:
-    """Mesh and describe the feature in ``brep`` along the shipped chain and budget."""
+    """Mesh and describe the feature in ``brep`` (all its faces) as the pipeline does: its job written
+    and sized by :func:`ffc_cad.featurejobs.feature_jobs`, run along the shipped chain and budget by
+    :func:`ffc_cad.featurejobs.run_feature_jobs`."""
     from ffc_cad.cad.reader import load_part
-    from ffc_cad.cad.tessellate import MESH_CHAIN, face_area
-    from ffc_cad.featurejobs import FeatureJob, import_worker_modules, run_feature_job
-    from ffc_cad.mesh.sizing import edge_length_for
+    from ffc_cad.featuremap import Feature
+    from ffc_cad.featurejobs import feature_jobs, import_worker_modules, run_feature_jobs, temporary_folder
     from ffc_cad.params import Params
-    from ffc_cad.workers import job_budget_s, run_with_fallbacks, worker_pool
+    from ffc_cad.workers import job_budget_s, worker_pool
 
-    params = Params()
     part = load_part(brep)
-    area = float(sum(face_area(f) for f in part.faces))
-    job = FeatureJob(str(brep), tuple(range(1, part.n_faces + 1)), area, edge_length_for(area, params),
-                     params.to_dict(), brep.name, keep_mesh=False)
-    with worker_pool(1, initializer=import_worker_modules) as pool:
-        (out,) = run_with_fallbacks(pool, run_feature_job, [job], [s.value for s in MESH_CHAIN])
+    feature = Feature("bump", tuple(range(1, part.n_faces + 1)))
+    with temporary_folder() as tmp, worker_pool(1, initializer=import_worker_modules) as pool:
+        jobs = feature_jobs(part, [feature], Params(), Path(tmp), brep.name, keep_mesh=False)
+        (out,) = run_feature_jobs(pool, jobs)
     row: dict[str, Any] = {"attempt": out.attempt, "failed": [list(f) for f in out.failures],
                            "error": out.error, "wall_s": round(out.seconds, 1),
                            "cpu_s": round(getattr(out, "cpu_seconds", float("nan")), 1),
