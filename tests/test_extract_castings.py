@@ -18,7 +18,7 @@ from ffc_cad.cad.reader import CadPart, face_table, load_part
 from ffc_cad.featuremap import load_feature_map
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-from extraction import match_features  # noqa: E402 - the benchmark's own matching rule
+from extraction import match_features, score_dev_set  # noqa: E402 - the benchmark's own matching rule
 
 _MIN = (bd.Align.CENTER, bd.Align.CENTER, bd.Align.MIN)
 DEVSET = Path(__file__).resolve().parents[1] / "benchmarks" / "realparts"
@@ -251,3 +251,34 @@ def test_coaxial_pieces_of_a_turned_body_are_not_proposed() -> None:
     fmap = load_feature_map(Path(__file__).resolve().parents[1] / "benchmarks" / "holdout3" / "parts" / "h3_000.features.json")
     found = extract_features(load_part(fmap.part_path()))
     assert sorted(tuple(sorted(f.faces)) for f in found) == sorted(tuple(sorted(t.faces)) for t in fmap.features)
+
+
+def test_hinge_lugs_pierced_by_one_pin_are_one_feature_but_pads_on_both_sides_of_a_wall_are_two() -> None:
+    # a hinge on a plate: two lugs and the hub between them, one pin bore along the plate through all
+    # three, is one feature; two coaxial pads on the two sides of the plate with one bore through both
+    # (and the plate) are two: neither stands on the other, and the bore goes into the body
+    lugs = sum((bd.Pos(x, 0, 0) * bd.Box(8, 24, 24, align=_MIN) for x in (-16, 16)), bd.Part())
+    hinge = bd.Pos(-50, 0, 0) * (lugs + bd.Pos(0, 0, 14) * bd.Rot(0, 90, 0) * bd.Cylinder(8, 24))
+    pin = bd.Pos(-50, 0, 14) * bd.Rot(0, 90, 0) * bd.Cylinder(4, 60)
+    pads = bd.Pos(50, 0, 0) * bd.Cylinder(15, 6, align=_MIN) \
+        + bd.Pos(50, 0, -8) * bd.Cylinder(12, 5, align=(bd.Align.CENTER, bd.Align.CENTER, bd.Align.MAX))
+    cad = CadPart.from_shape((_plate() + hinge + pads - pin - bd.Pos(50, 0, 0) * bd.Cylinder(5, 60)).wrapped)
+    rows = face_table(cad)
+    hinge_faces = {int(r["name"][4:]) for r in rows if r["centre_mm"][2] > 0.1 and r["centre_mm"][0] < -20}
+    top = {int(r["name"][4:]) for r in rows if r["centre_mm"][2] > 0.1 and r["centre_mm"][0] > 20}
+    under = {int(r["name"][4:]) for r in rows if r["centre_mm"][2] < -8.1 and r["centre_mm"][0] > 20}
+    bore = {int(r["name"][4:]) for r in rows if r["surface"] == "cylinder" and math.dist(r["centre_mm"][:2], (50, 0)) < 1e-3
+            and -8 < r["centre_mm"][2] < 0}
+    assert len(hinge_faces) == 12 and len(top) == len(under) == 2 and len(bore) == 1
+    found = sorted(tuple(sorted(f.faces)) for f in extract_features(cad))
+    pad_groups = sorted([tuple(sorted(top)), tuple(sorted(under | bore))])
+    assert found == sorted([tuple(sorted(hinge_faces))] + pad_groups) \
+        or found == sorted([tuple(sorted(hinge_faces)), tuple(sorted(top | bore)), tuple(sorted(under))])
+
+
+def test_the_real_development_set_meets_the_recall_goal(realparts_dir: Path) -> None:
+    # the goal of the extraction issue, scored as benchmarks/extraction.py scores it: at least 0.90 of
+    # the hand-labelled features of benchmarks/realparts found (face Jaccard >= 0.5), every part read
+    res = score_dev_set(DEVSET, realparts_dir)
+    assert res is not None and not res["missing_parts"] and res["total"]["parts"] >= 12
+    assert res["total"]["n_true"] >= 80 and res["total"]["recall"] >= 0.90, res["total"]

@@ -43,12 +43,17 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
    out nowhere are merged back), and joined again where the split cut one feature apart: a
    protrusion touching nothing but another one and rising above the face it stands on by at most
    [terrace_max_height_ratio] of its extent is a step of it (a stepped pad; merged from the top down);
-   one touching one other protrusion (and maybe the body) and sharing the axis of its convex cylinder
-   or cone side is a step of it too (a stepped boss; the coaxial pieces of a turned body, joined, are
-   then dropped as the body they are);
+   one touching one other protrusion (and maybe the body), meeting it other than through a hole, and
+   sharing the axis of its convex cylinder or cone side is a step of it too (a stepped boss; the coaxial
+   pieces of a turned body, joined, are then dropped as the body they are; pads on the two sides of a
+   wall that one bore goes through are not steps of each other);
    one touching only a boss and the body, within [boss_reach_other] radii of the boss's axis, whose
    height falls away from the axis (outer third at most [gusset_max_end_height] of its height) is a
-   gusset of the boss (a rib running into a boss keeps its height and stays a feature). A component
+   gusset of the boss (a rib running into a boss keeps its height and stays a feature); touching
+   protrusions that one pin bore runs across are one feature (the lugs and hub of a hinge, a clevis: a
+   hole of one meets a face of the other that is normal to its axis, the hole going on, or its mouth's
+   round or chamfer), when the bore runs along the body they stand on (within [pin_along_body_deg] of
+   its surface; a bore into the body leaves the pads it goes through apart). A component
    is kept when its extent (diameter of its boundary points: orientation-free) lies in [min_size_mm, max_size_mm] (the lower bound scaled by the part's extent
    over [small_part_mm] on a smaller part: a file whose unit was lost) and its area is at least
    [min_area_factor] squares of [min_size_mm] (not a corner sliver), when it sticks out (a convex
@@ -279,7 +284,8 @@ def _sticks_out(graph: FaceGraph, faces: np.ndarray, min_curv: float, blend: np.
 
 
 def _split_touching(graph: FaceGraph, keep: np.ndarray, region: np.ndarray, protruding: np.ndarray,
-                    blend: np.ndarray, p: "ExtractParams", linkable: np.ndarray | None = None) -> np.ndarray:
+                    blend: np.ndarray, p: "ExtractParams", linkable: np.ndarray | None = None,
+                    body: np.ndarray | None = None) -> np.ndarray:
     """Feature components of the ``keep`` faces, split where two protrusions run into each other.
 
     Where one protrusion meets another (a rib ending against a boss wall), their faces meet along SHARP
@@ -297,6 +303,8 @@ def _split_touching(graph: FaceGraph, keep: np.ndarray, region: np.ndarray, prot
         blend: blend-like faces.
         p: the settings (``sharp_split_deg``, and the thresholds of :func:`_sticks_out`).
         linkable: (m,) edges that may join two faces into one feature (all when None).
+        body: (n,) the body's faces, which pieces pierced by one pin bore stand on
+            (:func:`_merge_shared_bores`; not merged when None).
 
     Returns:
         (n,) component label per face, -1 outside ``keep``.
@@ -309,7 +317,7 @@ def _split_touching(graph: FaceGraph, keep: np.ndarray, region: np.ndarray, prot
     cut &= keep[a] & keep[b] & link
     whole = _components(n, e[link], keep)
     if not cut.any():
-        return whole
+        return _merge_shared_bores(graph, whole, body, p)
     piece = _components(n, e[link & ~cut], keep)
     labels = [c for c in dict.fromkeys(piece.tolist()) if c >= 0]
     solid_piece = {c: _sticks_out(graph, np.flatnonzero(piece == c), p.blend_min_curvature, blend, strict=True,
@@ -345,7 +353,7 @@ def _split_touching(graph: FaceGraph, keep: np.ndarray, region: np.ndarray, prot
         # a component left whole gets one label, n + its component label: distinct from piece labels
         out[mask] = n + int(whole[np.flatnonzero(mask)[0]]) if c in unsplit else q
     out[~keep] = -1
-    return _merge_terraces_and_braces(graph, out, p)
+    return _merge_shared_bores(graph, _merge_terraces_and_braces(graph, out, p), body, p)
 
 
 def _piece_contacts(graph: FaceGraph, label: np.ndarray) -> dict[int, set[int]]:
@@ -392,7 +400,7 @@ def _terrace_of(graph: FaceGraph, up: np.ndarray, low: np.ndarray, p: "ExtractPa
 
 def _coaxial_step_of(graph: FaceGraph, up: np.ndarray, low: np.ndarray, p: "ExtractParams") -> bool:
     """Whether protrusion ``up`` (faces) is the upper step of a stepped boss ``low``: both hold a convex
-    cylinder or cone side, on one axis (to [axis_tol_mm])."""
+    cylinder or cone side, on one axis (to [axis_tol_mm]), and they meet other than through a hole."""
     key = graph.geometry
 
     def axes(fs: np.ndarray) -> np.ndarray:
@@ -402,9 +410,96 @@ def _coaxial_step_of(graph: FaceGraph, up: np.ndarray, low: np.ndarray, p: "Extr
     a, b = axes(up), axes(low)
     if not len(a) or not len(b):
         return False
+    # one stands on the other: they meet other than through a hole (a bore through a wall touches the
+    # pads on its two sides, which are not steps of each other)
+    hole = np.array([s in ("cylinder", "cone") for s in graph.surface]) & (key[:, 7] < 0)
+    e = graph.edges
+    in_u, in_l = np.zeros(graph.n_faces, bool), np.zeros(graph.n_faces, bool)
+    in_u[up], in_l[low] = True, True
+    meet = (in_u[e[:, 0]] & in_l[e[:, 1]]) | (in_l[e[:, 0]] & in_u[e[:, 1]])
+    if not (meet & ~hole[e[:, 0]] & ~hole[e[:, 1]]).any():
+        return False
     par = np.abs(a[:, None, :3] * b[None, :, :3]).sum(axis=2) > 1 - 1e-4
     near = np.linalg.norm(a[:, None, 3:] - b[None, :, 3:], axis=2) < p.axis_tol_mm
     return bool((par & near).any())
+
+
+def _pin_bore(graph: FaceGraph, one: np.ndarray, other: np.ndarray, body: np.ndarray, p: "ExtractParams") -> bool:
+    """Whether one pin bore runs across protrusions ``one`` and ``other`` (faces).
+
+    A hole of one (a concave cylinder or cone) meets a face of the other that is the plane it opens in
+    (normal to its axis), the hole going on (a concave cylinder or cone on its axis line, to
+    [axis_tol_mm]) or the round or chamfer of its mouth (a convex face of revolution on it; a concave
+    torus there is a foot fillet wrapped round it); and the axis runs along the body: within
+    [pin_along_body_deg] of the surface of every body face (``body``, (n,) bool) that either stands on
+    (a plane's normal, or radial on a cylinder or cone, under the pieces). The lugs and hub of a hinge
+    or a clevis stand side by side on a wall, pierced by one pin; pads on the two sides of a wall that
+    one bore goes through stand across it, and stay two features.
+    """
+    key, surf, e = graph.geometry, graph.surface, graph.edges
+    both = np.concatenate([one, other])
+    feet = _faces_meeting(graph, np.flatnonzero(body), both)
+    centre = np.vstack([graph.points[i] for i in both if len(graph.points[i])]).mean(axis=0)
+    normals = []
+    for f in feet:  # the body's normal under the pieces: a plane's, or radial on a cylinder or cone
+        if not np.isnan(graph.plane[f, 0]):
+            normals.append(graph.plane[f, :3])
+        elif surf[f] in ("cylinder", "cone") and not np.isnan(key[f, 0]):
+            r = centre - key[f, 3:6]
+            r = r - (r @ key[f, :3]) * key[f, :3]
+            if np.linalg.norm(r) > 0:
+                normals.append(r / np.linalg.norm(r))
+    if not normals:
+        return False
+    normals = np.array(normals)
+    for a, b in ((one, other), (other, one)):
+        in_b = np.zeros(graph.n_faces, bool)
+        in_b[b] = True
+        for h in a:
+            if surf[h] not in ("cylinder", "cone") or np.isnan(key[h, 0]) or key[h, 7] > 0:
+                continue
+            if np.abs(normals @ key[h, :3]).max() > np.sin(np.radians(p.pin_along_body_deg)):
+                continue
+            nb = np.unique(np.concatenate([e[e[:, 0] == h, 1], e[e[:, 1] == h, 0]]))
+            for i in nb[in_b[nb]]:
+                if np.isnan(key[i, 0]):
+                    continue
+                par = surf[i] == "sphere" or abs(float(key[i, :3] @ key[h, :3])) > 1 - 1e-4
+                if surf[i] == "plane":  # the face the hole opens in, normal to its axis
+                    if par:
+                        return True
+                    continue
+                if not (surf[i] in ("cylinder", "cone") or (surf[i] in ("torus", "sphere") and key[i, 7] > 0)):
+                    continue
+                near = _axis_distance(key[i, 3:6][None], key[h, :3], key[h, 3:6])[0] < p.axis_tol_mm
+                if par and near:
+                    return True
+    return False
+
+
+def _merge_shared_bores(graph: FaceGraph, label: np.ndarray, body: np.ndarray, p: "ExtractParams") -> np.ndarray:
+    """Joins touching protrusions that one hole runs through (:func:`_shared_bore`): the lugs and hub
+    of a hinge eye, a clevis, a boss whose bore goes on through the piece beside it. Each hole (a blend)
+    belongs to one of them only, so blend ownership and the junction split leave them apart.
+
+    Args:
+        graph: the face graph.
+        label: (n,) feature component per face, -1 outside.
+        p: the settings.
+
+    Returns:
+        (n,) the labels after merging.
+    """
+    out = label.copy()
+    if body is None:
+        return out
+    while True:
+        contacts = _piece_contacts(graph, out)
+        pair = next(((c, q) for c in sorted(contacts) for q in sorted(contacts[c] - {-1}) if q > c
+                     and _pin_bore(graph, np.flatnonzero(out == c), np.flatnonzero(out == q), body, p)), None)
+        if pair is None:
+            return out
+        out[out == pair[1]] = pair[0]
 
 
 def _brace_of(graph: FaceGraph, web: np.ndarray, boss: np.ndarray, p: "ExtractParams") -> bool:
@@ -523,6 +618,9 @@ class ExtractParams:
         eye_max_extent_fraction: an axial boss must hold less area than the body left without it,
             unless it is cored and at most this fraction of its solid's extent wide (the eyes of a link rod
             outweigh its slender arm).
+        pin_along_body_deg: touching protrusions that one pin bore runs across are one feature (a hinge)
+            when the bore's axis is within this angle of the surface of the body they stand on (a drafted
+            or curved wall); a bore into the body (more steeply) leaves the pads it goes through apart.
         axis_tol_mm: coaxiality tolerance (CAD precision, not a feature size).
     """
 
@@ -544,6 +642,7 @@ class ExtractParams:
     terrace_max_height_ratio: float = 0.5
     gusset_max_end_height: float = 0.6
     eye_max_extent_fraction: float = 0.5
+    pin_along_body_deg: float = 15.0
     axis_tol_mm: float = 0.05
 
     def check(self) -> None:
@@ -993,7 +1092,7 @@ def _group(g: FaceGraph, base0: np.ndarray, blend: np.ndarray, solid_face: np.nd
         if not base[fs[0]] and _sticks_out(g, fs, p.blend_min_curvature, blend, ratio=p.saddle_convex_ratio):
             protruding[fs] = True
     link = _blend_links(g, side, region, feature_side & ~blend & ~base, protruding, wall) & ~seam
-    comp = _split_touching(g, feature_side & ~base, region, protruding, blend, p, link)
+    comp = _split_touching(g, feature_side & ~base, region, protruding, blend, p, link, body=base)
     groups = [np.flatnonzero(comp == c) for c in dict.fromkeys(comp.tolist()) if c >= 0]
     rejected: list[tuple[tuple[int, ...], float, str]] = []
     base_area = {int(s): float(g.area[base & (g.solid == s)].sum()) for s in np.unique(g.solid[g.solid >= 0])}
