@@ -282,3 +282,21 @@ def test_the_real_development_set_meets_the_recall_goal(realparts_dir: Path) -> 
     res = score_dev_set(DEVSET, realparts_dir)
     assert res is not None and not res["missing_parts"] and res["total"]["parts"] >= 12
     assert res["total"]["n_true"] >= 80 and res["total"]["recall"] >= 0.90, res["total"]
+
+
+def test_a_countersunk_blind_hole_belongs_to_its_boss() -> None:
+    # a boss with a countersunk, drilled blind hole: countersink, wall and drill point (met at sharp
+    # edges, not tangent ones) are the boss's, down to the point; the plate keeps none of them
+    depth, r = 12.0, 3.0
+    point = r / math.tan(math.radians(59.0))  # 118 degree drill point
+    hole = bd.Pos(0, 0, 18 - depth) * bd.Cylinder(r, depth, align=_MIN) \
+        + bd.Pos(0, 0, 18 - depth - point) * bd.Cone(0.0, r, point, align=_MIN) \
+        + bd.Pos(0, 0, 16) * bd.Cone(r, r + 2.0, 2.0, align=_MIN)
+    part = _plate() + bd.Cylinder(10, 18, align=_MIN) - hole
+    cad = CadPart.from_shape(part.wrapped)
+    rows = face_table(cad)
+    hole_faces = {int(r_["name"][4:]) for r_ in rows if r_["surface"] in ("cylinder", "cone")
+                  and math.dist(r_["centre_mm"][:2], (0.0, 0.0)) < 1e-3 and r_["centre_mm"][2] < 18.0}
+    boss = _faces_above(cad, 0.1, (0, 0), 11)
+    assert len(hole_faces) >= 3 and hole_faces < boss
+    assert [tuple(sorted(f.faces)) for f in extract_features(cad)] == [tuple(sorted(boss))]

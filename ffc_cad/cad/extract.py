@@ -33,7 +33,9 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
    largest. A surface model (no solid) is handled per shell, as a solid would be.
 5. Blends touching a feature's face across a tangent or convex edge are feature blends (feet, holes;
    a curved surface met at a sharp concave edge is what the feature stands on), and so are tangent
-   chains of them. A blend between two protrusions belongs to the narrower one (smaller extent: a
+   chains of them and the rest of a hole they open: concave cylinders and cones on one axis met at any
+   edge, going in narrower or closing on the axis (a tapped hole's countersink, wall and drill point; a
+   bore as wide beyond, such as a funnel's skin, is not the hole's). A blend between two protrusions belongs to the narrower one (smaller extent: a
    boss's foot blend on a pad is the boss's, a port's foot blend on the wide plate under it the port's; a region that sticks out nowhere, such as the floor of a blind hole, owns a
    blend only when no protruding region touches it) and joins only its owner. A blend touching a
    region keeps that owner; only blends touching none inherit one along a tangent chain (in a fully
@@ -972,15 +974,17 @@ def _sweep_deg(points: np.ndarray, axis: np.ndarray, origin: np.ndarray) -> floa
 
 
 def _blend_links(g: FaceGraph, side: np.ndarray, region: np.ndarray, owners: np.ndarray,
-                 protruding: np.ndarray, wall: np.ndarray | None = None) -> np.ndarray:
+                 protruding: np.ndarray, wall: np.ndarray | None = None, hole: np.ndarray | None = None
+                 ) -> np.ndarray:
     """(m,) edges that may join faces into one feature, given the feature-side blends ``side``.
 
     A blend between two protruding regions (the fillet at the foot of a boss standing on a pad, a web or
     a raised platform) belongs to the narrower one: a feature's foot blend is its own, and the wider
     region is what it stands on. So each blend gets one owner region (the region of smallest extent it
     touches across a tangent or convex edge, a thin wall ``wall`` first and a region that sticks out
-    before one that does not; a blend touching none inherits it along its chain of tangent blends) and
-    links only to that region's faces and to blends of the same owner.
+    before one that does not; a blend touching none inherits it along its chain of tangent blends, or
+    of the faces of one hole, ``hole``: (k, 2) steps from, to) and links only to that region's faces and to blends of
+    the same owner.
     """
     n, e = g.n_faces, g.edges
     if not len(e):
@@ -1011,6 +1015,7 @@ def _blend_links(g: FaceGraph, side: np.ndarray, region: np.ndarray, owners: np.
         m = nc & side[x] & (rid[y] >= 0)
         np.minimum.at(own, x[m], rank[rid[y[m]]])
     sm = g.kind == SMOOTH
+    hs = np.zeros((0, 2), int) if hole is None else hole
     direct = own < big
     while True:  # tangent chains of blends inherit the owner (each pass moves one blend further); a blend
         # that touches a region keeps that owner (in a fully blended casting every blend is tangent to
@@ -1019,6 +1024,9 @@ def _blend_links(g: FaceGraph, side: np.ndarray, region: np.ndarray, owners: np.
         for x, y in ((a, b), (b, a)):
             m = sm & side[x] & side[y] & (own[y] < big) & ~direct[x]
             np.minimum.at(own, x[m], own[y[m]])
+        fr, to = hs[:, 0], hs[:, 1]  # ... and the faces of a hole, from its mouth in
+        m = side[fr] & side[to] & (own[fr] < big) & ~direct[to]
+        np.minimum.at(own, to[m], own[fr[m]])
         if (own == before).all():
             break
     unit = np.where(side, own, np.where(rid >= 0, rank[np.maximum(rid, 0)], -1))
@@ -1026,6 +1034,40 @@ def _blend_links(g: FaceGraph, side: np.ndarray, region: np.ndarray, owners: np.
     # that is not its owner, except a concave edge to a region that does not protrude (a hole's floor)
     contested = (side[a] & side[b]) | ((side[a] | side[b]) & (nc | protruding[a] | protruding[b]))
     return ~contested | (unit[a] == unit[b])
+
+
+def _hole_steps(g: FaceGraph, blend: np.ndarray, tol_mm: float) -> np.ndarray:
+    """(k, 2) steps (from, to) between two blend faces of one hole, met at any edge: concave cylinders or
+    cones on one axis line (to ``tol_mm``), into one narrower than the one they come from or one that
+    closes on the axis. A tapped hole's countersink, wall and drill point, which meet at sharp edges,
+    are one hole entered from its mouth; a bore as wide beyond (the funnel that a ring's inner wall runs
+    into) is not part of it."""
+    key, e = g.geometry, g.edges
+    if not len(e):
+        return np.zeros((0, 2), int)
+    rev = np.array([s in ("cylinder", "cone") for s in g.surface]) & blend & ~np.isnan(key[:, 0]) & (key[:, 7] < 0)
+    a, b = e[:, 0], e[:, 1]
+    idx = np.flatnonzero(rev[a] & rev[b])
+    if not len(idx):
+        return np.zeros((0, 2), int)
+    ka, kb = key[a[idx]], key[b[idx]]
+    par = np.abs((ka[:, :3] * kb[:, :3]).sum(axis=1)) > 1 - 1e-4
+    r = kb[:, 3:6] - ka[:, 3:6]
+    off = r - (r * ka[:, :3]).sum(axis=1, keepdims=True) * ka[:, :3]
+    idx = idx[par & (np.linalg.norm(off, axis=1) < tol_mm)]
+    if not len(idx):
+        return np.zeros((0, 2), int)
+    faces = np.unique(np.concatenate([a[idx], b[idx]]))
+    rmax, rmin = np.zeros(g.n_faces), np.zeros(g.n_faces)
+    for f in faces:  # how far the face goes from its axis, and how near it comes
+        d = _axis_distance(g.points[f], key[f, :3], key[f, 3:6]) if len(g.points[f]) else np.zeros(1)
+        rmax[f], rmin[f] = d.max(), d.min()
+    pairs = np.concatenate([np.column_stack([a[idx], b[idx]]), np.column_stack([b[idx], a[idx]])])
+    fr, to = pairs[:, 0], pairs[:, 1]
+    # narrower than the face it comes from (countersink -> wall), or closing on the axis (the drill point)
+    narrower = rmax[to] < rmax[fr] - tol_mm
+    closing = (rmax[to] <= rmax[fr] + tol_mm) & (rmin[to] <= 0.25 * rmax[to])
+    return pairs[narrower | closing]
 
 
 def _region_contacts(g: FaceGraph, region: np.ndarray) -> dict[int, set[int]]:
@@ -1074,11 +1116,15 @@ def _group(g: FaceGraph, base0: np.ndarray, blend: np.ndarray, solid_face: np.nd
     for a, b in ((0, 1), (1, 0)):
         touch[ec[feature_side[ec[:, a]], b]] = True
     side = blend & touch
+    # tangent chains of blends, and the coaxial faces of one hole (met at sharp edges: the countersink,
+    # wall and drill point of a tapped hole are the feature's if one of them is)
+    hole = _hole_steps(g, blend, p.axis_tol_mm)
     sm = e[g.kind == SMOOTH]
     while True:
         grow = np.zeros(n, bool)
         for a, b in ((0, 1), (1, 0)):
             grow[sm[side[sm[:, a]], b]] = True
+        grow[hole[side[hole[:, 0]], 1]] = True
         grow &= blend & ~side
         if not grow.any():
             break
@@ -1091,7 +1137,7 @@ def _group(g: FaceGraph, base0: np.ndarray, blend: np.ndarray, solid_face: np.nd
     for fs in region_faces:
         if not base[fs[0]] and _sticks_out(g, fs, p.blend_min_curvature, blend, ratio=p.saddle_convex_ratio):
             protruding[fs] = True
-    link = _blend_links(g, side, region, feature_side & ~blend & ~base, protruding, wall) & ~seam
+    link = _blend_links(g, side, region, feature_side & ~blend & ~base, protruding, wall, hole) & ~seam
     comp = _split_touching(g, feature_side & ~base, region, protruding, blend, p, link, body=base)
     groups = [np.flatnonzero(comp == c) for c in dict.fromkeys(comp.tolist()) if c >= 0]
     rejected: list[tuple[tuple[int, ...], float, str]] = []
