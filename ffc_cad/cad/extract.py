@@ -35,11 +35,11 @@ geometry; every setting is a field of :class:`ExtractParams` (named in brackets 
    a curved surface met at a sharp concave edge is what the feature stands on), and so are tangent
    chains of them and the rest of a hole they open: concave cylinders and cones on one axis met at any
    edge, going in narrower or closing on the axis (a tapped hole's countersink, wall and drill point; a
-   bore as wide beyond, such as a funnel's skin, is not the hole's). A blend between two protrusions belongs to the narrower one (smaller extent: a
-   boss's foot blend on a pad is the boss's, a port's foot blend on the wide plate under it the port's; a region that sticks out nowhere, such as the floor of a blind hole, owns a
+   bore as wide beyond, such as a funnel's skin, is not the hole's). A blend between two protrusions
+   belongs to the narrower one (smaller extent: a boss's foot blend on a pad is the boss's, a port's foot blend on the wide plate under it the port's; a region that sticks out nowhere, such as the floor of a blind hole, owns a
    blend only when no protruding region touches it) and joins only its owner. A blend touching a
    region keeps that owner; only blends touching none inherit one along a tangent chain (in a fully
-   blended casting every blend is tangent to another). All other blends are the body's.
+   blended casting every blend is tangent to another) or from the mouth of their hole in. All other blends are the body's.
 6. *Features*: connected components of the remaining faces, split where two protrusions run into each
    other (concave edges sharper than [sharp_split_deg] between protruding regions; pieces that stick
    out nowhere are merged back), and joined again where the split cut one feature apart: a
@@ -479,14 +479,16 @@ def _pin_bore(graph: FaceGraph, one: np.ndarray, other: np.ndarray, body: np.nda
     return False
 
 
-def _merge_shared_bores(graph: FaceGraph, label: np.ndarray, body: np.ndarray, p: "ExtractParams") -> np.ndarray:
-    """Joins touching protrusions that one hole runs through (:func:`_shared_bore`): the lugs and hub
-    of a hinge eye, a clevis, a boss whose bore goes on through the piece beside it. Each hole (a blend)
-    belongs to one of them only, so blend ownership and the junction split leave them apart.
+def _merge_shared_bores(graph: FaceGraph, label: np.ndarray, body: np.ndarray | None,
+                        p: "ExtractParams") -> np.ndarray:
+    """Joins touching protrusions that one pin bore runs across (:func:`_pin_bore`): the lugs and hub
+    of a hinge, a clevis. The bore (a blend) belongs to one of them only, so blend ownership and the
+    junction split leave them apart.
 
     Args:
         graph: the face graph.
         label: (n,) feature component per face, -1 outside.
+        body: (n,) the body's faces (nothing is merged when None).
         p: the settings.
 
     Returns:
@@ -983,8 +985,8 @@ def _blend_links(g: FaceGraph, side: np.ndarray, region: np.ndarray, owners: np.
     region is what it stands on. So each blend gets one owner region (the region of smallest extent it
     touches across a tangent or convex edge, a thin wall ``wall`` first and a region that sticks out
     before one that does not; a blend touching none inherits it along its chain of tangent blends, or
-    of the faces of one hole, ``hole``: (k, 2) steps from, to) and links only to that region's faces and to blends of
-    the same owner.
+    from the mouth of a hole in along its faces: ``hole``, (k, 2) steps from, to) and links only to
+    that region's faces and to blends of the same owner.
     """
     n, e = g.n_faces, g.edges
     if not len(e):
