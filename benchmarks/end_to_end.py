@@ -19,7 +19,6 @@ classification. Nothing here chooses a setting.
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import sys
 import time
@@ -28,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from extraction import IOU_MIN, REPO, _resolve_part, iou  # noqa: E402 - the extraction benchmark's matching
+from extraction import IOU_MIN, REPO, _resolve_part, iou, write_report  # noqa: E402 - the extraction benchmark's matching
 
 from ffc_cad import api  # noqa: E402
 from ffc_cad.featuremap import load_feature_map  # noqa: E402
@@ -99,10 +98,7 @@ def main(argv: list[str] | None = None) -> int:
     md = _markdown(res)
     print(md)
     if args.out:
-        out = Path(args.out)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.with_suffix(".json").write_text(json.dumps(res, indent=1) + "\n")
-        out.with_suffix(".md").write_text(md + "\n")
+        write_report(Path(args.out), res, md)
     return 0
 
 

@@ -42,7 +42,7 @@ from ffc_cad.errors import InputError
 from ffc_cad.featuremap import Feature, load_feature_map
 
 __all__ = ["iou", "match_features", "score_part", "score_dev_set", "score_generated", "score_independent", "survey",
-           "main"]
+           "write_report", "main"]
 
 IOU_MIN = 0.5
 REPO = Path(__file__).resolve().parents[1]
@@ -259,6 +259,13 @@ def _markdown(res: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def write_report(out: Path, res: dict[str, Any], md: str) -> None:
+    """Writes ``out``.json (``res``) and ``out``.md (``md``), making the folder."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.with_suffix(".json").write_text(json.dumps(res, indent=1) + "\n")
+    out.with_suffix(".md").write_text(md + "\n")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark; prints the tables, optionally writes ``--out``.json/.md. Returns the exit code."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -291,10 +298,7 @@ def main(argv: list[str] | None = None) -> int:
     md = _markdown(res)
     print(md)
     if args.out:
-        out = Path(args.out)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.with_suffix(".json").write_text(json.dumps(res, indent=1) + "\n")
-        out.with_suffix(".md").write_text(md + "\n")
+        write_report(Path(args.out), res, md)
     return 0
 
 

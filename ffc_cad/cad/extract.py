@@ -400,6 +400,11 @@ def _terrace_of(graph: FaceGraph, up: np.ndarray, low: np.ndarray, p: "ExtractPa
     return 0 < h <= p.terrace_max_height_ratio * group_extent(graph, up)
 
 
+def _hole_faces(graph: FaceGraph) -> np.ndarray:
+    """(n,) faces that are holes or pieces of one: concave cylinders and cones (analytic, inside side)."""
+    return np.isin(np.array(graph.surface), ("cylinder", "cone")) & (np.nan_to_num(graph.geometry[:, 7]) < 0)
+
+
 def _coaxial_step_of(graph: FaceGraph, up: np.ndarray, low: np.ndarray, p: "ExtractParams") -> bool:
     """Whether protrusion ``up`` (faces) is the upper step of a stepped boss ``low``: both hold a convex
     cylinder or cone side, on one axis (to [axis_tol_mm]), and they meet other than through a hole."""
@@ -414,7 +419,7 @@ def _coaxial_step_of(graph: FaceGraph, up: np.ndarray, low: np.ndarray, p: "Extr
         return False
     # one stands on the other: they meet other than through a hole (a bore through a wall touches the
     # pads on its two sides, which are not steps of each other)
-    hole = np.array([s in ("cylinder", "cone") for s in graph.surface]) & (key[:, 7] < 0)
+    hole = _hole_faces(graph)
     e = graph.edges
     in_u, in_l = np.zeros(graph.n_faces, bool), np.zeros(graph.n_faces, bool)
     in_u[up], in_l[low] = True, True
@@ -454,11 +459,12 @@ def _pin_bore(graph: FaceGraph, one: np.ndarray, other: np.ndarray, body: np.nda
     if not normals:
         return False
     normals = np.array(normals)
+    hole = _hole_faces(graph)
     for a, b in ((one, other), (other, one)):
         in_b = np.zeros(graph.n_faces, bool)
         in_b[b] = True
         for h in a:
-            if surf[h] not in ("cylinder", "cone") or np.isnan(key[h, 0]) or key[h, 7] > 0:
+            if not hole[h]:
                 continue
             if np.abs(normals @ key[h, :3]).max() > np.sin(np.radians(p.pin_along_body_deg)):
                 continue
@@ -727,6 +733,7 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
     radius = {i: float(_axis_distance(g.points[i], key[i, :3], key[i, 3:6]).max()) for i in seeds}
     max_size = p.max_size_mm if p.max_size_mm is not None else np.inf
     convex_rev = np.isin(np.array(g.surface), ("cylinder", "cone")) & (key[:, 7] > 0)
+    hole = _hole_faces(g)
     for s in sorted(seeds, key=lambda i: (radius[i], i)):
         if taken[s]:
             continue
@@ -794,7 +801,7 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         sides = fs[coax[fs] & (key[fs, 7] > 0) & np.isin(np.array(g.surface)[fs], ("cylinder", "cone"))]
         # cored: a bore or hole parallel to the axis (not always on it: the round of a corner boss is
         # centred off its screw hole)
-        holes = np.isin(np.array(g.surface)[fs], ("cylinder", "cone")) & (key[fs, 7] < 0)
+        holes = hole[fs]
         par = fs[holes][np.abs(key[fs[holes], :3] @ axis) > 1 - 1e-4]
         # ... that goes round, its pieces on one axis together (the inner skin of a moulded shell's
         # rounded corner is a quarter)
@@ -1047,7 +1054,7 @@ def _hole_steps(g: FaceGraph, blend: np.ndarray, tol_mm: float) -> np.ndarray:
     key, e = g.geometry, g.edges
     if not len(e):
         return np.zeros((0, 2), int)
-    rev = np.array([s in ("cylinder", "cone") for s in g.surface]) & blend & ~np.isnan(key[:, 0]) & (key[:, 7] < 0)
+    rev = _hole_faces(g) & blend
     a, b = e[:, 0], e[:, 1]
     idx = np.flatnonzero(rev[a] & rev[b])
     if not len(idx):
