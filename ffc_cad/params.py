@@ -104,6 +104,10 @@ class Params:
             probable class, never changes). The k-NN vote is a neighbour count and is not tempered.
         casting_wall_deg: in the casting-engineer block (:mod:`ffc_cad.descriptors.casting`), a surface
             whose normal is within this angle of the plane normal to the feature's "up" is a wall.
+        up_switch: the shape and casting blocks take a feature's "up" from the sum of its normals unless a
+            principal direction of the normals is nearer parallel or normal to all of them by this much
+            (:mod:`ffc_cad.descriptors.upaxis`). 0.25 or more (the default): always the sum. 0.05 was
+            tried and not adopted (``docs/evaluation/trial-up-switch``).
 
     Raises:
         ParamsError: on construction, a value out of range or of the wrong type (see :meth:`check`).
@@ -144,6 +148,7 @@ class Params:
     bof_weight: float = 1.0
     codebook_n_init: int = 2
     casting_wall_deg: float = 30.0
+    up_switch: float = 0.25
     # chosen by nested cross-validation on the training data only (benchmarks/select_classifier.py,
     # docs/evaluation/classifier-selection): gradient boosting on the vector with the casting block
     # scored 0.944 on the outer folds, the k-NN 0.900, the previous [BoF | TH | 2 shape] k-NN 0.893;
@@ -258,7 +263,7 @@ _INT_MIN: dict[str, int] = {
 #: float fields, their bound and whether the bound itself is excluded
 _FLOAT_MIN: dict[str, tuple[float, bool]] = {
     "target_edge_mm": (0.0, True), "pfh_radius_mm": (0.0, True), "th_max_mm": (0.0, True),
-    "kmeans_tol": (0.0, False), "casting_wall_deg": (0.0, True), "casting_weight": (0.0, False),
+    "kmeans_tol": (0.0, False), "casting_wall_deg": (0.0, True), "up_switch": (0.0, False), "casting_weight": (0.0, False),
     "max_features": (0.0, False), "svm_c": (0.0, True), "learning_rate": (0.0, True), "th_weight": (0.0, False),
     "shape_weight": (0.0, False), "bof_weight": (0.0, False),
     "abstain_below": (0.0, False), "vote_temperature": (0.0, True),

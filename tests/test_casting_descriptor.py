@@ -13,7 +13,8 @@ from ffc_cad.params import Params
 
 P = Params()
 # the method's settings come from Params only; tests bind its defaults
-casting_descriptor = partial(casting.casting_descriptor, max_mm=P.th_max_mm, wall_deg=P.casting_wall_deg)
+casting_descriptor = partial(casting.casting_descriptor, max_mm=P.th_max_mm, wall_deg=P.casting_wall_deg,
+                             up_switch=P.up_switch)
 IDX = {name: i for i, name in enumerate(casting.CASTING_NAMES)}
 
 
@@ -165,3 +166,32 @@ def test_describe_carries_the_block_of_its_mesh_and_key_points():
     assert d.casting.shape == (casting.N_CASTING,) and "casting" in d.timings
     np.testing.assert_array_equal(d.casting, casting_descriptor(v, t, n, d.keypoints))
     assert d.casting[IDX["core_ratio"]] == pytest.approx(2.0 / 6.0, abs=0.05)
+
+
+def _cut_sector(mesh, keep_deg: float):
+    """The part of a mesh of revolution about z within +-keep_deg / 2 of the +x direction."""
+    v, t, n = mesh
+    ang = np.degrees(np.abs(np.arctan2(v[:, 1], v[:, 0])))
+    keep = (ang <= keep_deg / 2) | (np.hypot(v[:, 0], v[:, 1]) < 1e-9)
+    tri = t[keep[t].all(axis=1)]
+    used = np.unique(tri)
+    new = np.full(len(v), -1)
+    new[used] = np.arange(len(used))
+    return v[used], new[tri], n[used]
+
+
+@pytest.mark.parametrize("keep_deg", [240.0, 180.0])
+def test_boss_merged_into_a_wall_keeps_its_axis_with_up_switch(keep_deg):
+    """A cored boss of which the wall it stands against holds a third or half: only part of its outer
+    and core cylinders is left, whose normals do not cancel; with ``up_switch`` 0.05 the block still
+    sees a round, undrafted boss with its core ratio."""
+    full = _all(_boss(10.0, 14.0, core=4.0))
+    v, t, n = _cut_sector(_boss(10.0, 14.0, core=4.0), keep_deg)
+    d = casting.casting_descriptor(v, t, n, np.arange(len(v)), max_mm=P.th_max_mm, wall_deg=P.casting_wall_deg,
+                                   up_switch=0.05)
+    # the shipped default keeps the plain normal sum, which leans towards the open side
+    assert _all((v, t, n))[IDX["roundness"]] > 0.1
+    assert d[IDX["roundness"]] < 0.05
+    assert d[IDX["draft"]] == pytest.approx(0.5, abs=0.02)
+    assert d[IDX["core_ratio"]] == pytest.approx(0.4, abs=0.03)
+    assert _inv(d[IDX["height_over_diameter"]]) == pytest.approx(_inv(full[IDX["height_over_diameter"]]), rel=0.05)

@@ -175,3 +175,19 @@ def test_same_model_same_bytes(tmp_path) -> None:
     time.sleep(2.1)  # a zip member time stamp has 2 s resolution
     save_model(FeatureClassifier(p).fit(descs, labels), b)
     assert a.read_bytes() == b.read_bytes()
+
+
+def test_a_model_from_before_up_switch_describes_as_it_was_trained(tmp_path: Path) -> None:
+    """A file written before ``Params.up_switch`` existed was trained with the plain normal sum as the
+    feature's up; it is applied so (0.25: never switch), and a file with the field keeps its value."""
+    train, y = _dataset(["boss", "other", "rib"], per=4, seed=0)
+    clf = FeatureClassifier(Params(n_words=6, k_neighbors=3, shape_weight=0.0, casting_weight=0.0, classifier="knn",
+                                   up_switch=0.05)).fit(train, y)
+    path = tmp_path / "m.npz"
+    save_model(clf, path)
+    assert load_model(path).params_.up_switch == 0.05
+    members = _members(path)
+    meta = json.loads(members["model.json"])
+    del meta["params"]["up_switch"]
+    old = _write(tmp_path / "old.npz", {**members, "model.json": json.dumps(meta).encode()})
+    assert load_model(old).params_.up_switch == 0.25

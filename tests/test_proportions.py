@@ -12,7 +12,8 @@ from ffc_cad.descriptors import proportions
 from ffc_cad.params import Params
 
 # the method's settings come from Params only; tests bind its defaults
-proportion_descriptor = partial(proportions.proportion_descriptor, n_orient=Params().orient_bins)
+proportion_descriptor = partial(proportions.proportion_descriptor, n_orient=Params().orient_bins,
+                                up_switch=Params().up_switch)
 
 
 def _rotation(seed: int) -> np.ndarray:
@@ -65,3 +66,18 @@ def test_invariant_to_rotation_translation_and_order(seed):
 def test_bad_input():
     with pytest.raises(ValueError):
         proportion_descriptor(np.zeros((2, 3)), np.zeros((2, 3)))
+
+
+@pytest.mark.parametrize("keep_deg", [240.0, 180.0])
+def test_boss_merged_into_a_wall_keeps_top_and_wall_peaks_with_up_switch(keep_deg):
+    """Only part of the wall is left where the boss merges into a wall: its normals no longer cancel;
+    with ``up_switch`` 0.05 the top still faces up (n . m = 1) and the wall stands at n . m = 0."""
+    p, n = _boss()
+    ang = np.degrees(np.abs(np.arctan2(p[:, 1], p[:, 0])))
+    keep = ang <= keep_deg / 2
+    d = proportion_descriptor(p[keep], n[keep], up_switch=0.05)
+    full = proportion_descriptor(p, n)
+    if keep_deg <= 180.0:  # the default, the plain sum, leans to the open side
+        assert abs(proportion_descriptor(p[keep], n[keep])[8] - full[8]) > 0.03
+    assert d[8] == pytest.approx(full[8], abs=0.03)
+    assert d[4] == pytest.approx(full[4], abs=0.03)

@@ -88,10 +88,10 @@ def describe(mesh: SurfaceMesh, params: Params) -> FeatureDescriptor:
     t3 = time.perf_counter()
     kp_xyz = np.asarray(mesh.vertices, np.float64)[kp]
     kp_n = np.asarray(mesh.normals, np.float64)[kp]
-    shape = proportion_descriptor(kp_xyz, kp_n, n_orient=params.orient_bins)
+    shape = proportion_descriptor(kp_xyz, kp_n, n_orient=params.orient_bins, up_switch=params.up_switch)
     t4 = time.perf_counter()
     casting = casting_descriptor(mesh.vertices, mesh.triangles, mesh.normals, kp, max_mm=params.th_max_mm,
-                                 wall_deg=params.casting_wall_deg)
+                                 wall_deg=params.casting_wall_deg, up_switch=params.up_switch)
     t5 = time.perf_counter()
     return FeatureDescriptor(keypoints=kp, keypoint_xyz=kp_xyz, pfh=pfh, th=th,
                              timings={"keypoints": t1 - t0, "pfh": t2 - t1, "th": t3 - t2, "shape": t4 - t3,

@@ -6,7 +6,10 @@ the feature's triangle mesh alone (outward normals), so free-form and mesh input
 B-reps. Every value is a ratio or an angle, invariant to rotation, translation and vertex order:
 
 * ``m``, the feature's "up": the normalised area-weighted sum of the triangle normals (walls of a
-  protrusion cancel out, its top remains; the least-spread axis when the sum vanishes). **Walls** are
+  protrusion cancel out, its top remains; the least-spread axis when the sum vanishes), or with
+  ``up_switch`` below 0.25 a principal direction of the normals that fits them better
+  (:func:`ffc_cad.descriptors.upaxis.up_axis`: a boss merged into a wall keeps walls that do not
+  cancel). **Walls** are
   the surface whose normal is within ``wall_deg`` of the plane normal to ``m``.
 * **axis fit**: the point ``c`` of the plane normal to ``m`` that lies closest to all the walls'
   normal lines (least squares, area-weighted). The walls of a boss, a cored boss or a bore are
@@ -38,6 +41,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ffc_cad.descriptors.upaxis import up_axis
+
 __all__ = ["N_CASTING", "CASTING_NAMES", "casting_descriptor"]
 
 #: names of the values, in order
@@ -67,16 +72,16 @@ def _span(x: np.ndarray, w: np.ndarray) -> float:
     return _weighted_quantile(x, w, 0.98) - _weighted_quantile(x, w, 0.02)
 
 
-def _up_axis(tri_normals: np.ndarray, areas: np.ndarray, centred: np.ndarray, w: np.ndarray) -> np.ndarray:
-    s = (tri_normals * areas[:, None]).sum(axis=0)
-    norm = float(np.linalg.norm(s))
-    if norm < 1e-6 * float(areas.sum()):
+def _up_axis(tri_normals: np.ndarray, areas: np.ndarray, centred: np.ndarray, w: np.ndarray,
+             switch: float) -> np.ndarray:
+    m = up_axis(tri_normals, areas, switch=switch, tiny=1e-6 * float(areas.sum()))
+    if m is None:
         # a closed or symmetric surface: the axis along which the vertices spread least
         _, vecs = np.linalg.eigh((centred * w[:, None]).T @ centred)
         m = vecs[:, 0]
         # the eigenvector's sign is arbitrary: point it to the side holding more area above the centroid
         return m if float(np.sum(w * np.sign(centred @ m))) >= 0 else -m
-    return s / norm
+    return m
 
 
 def _local_thickness(p: np.ndarray, n: np.ndarray, sources: np.ndarray, max_mm: float, tol: float) -> np.ndarray:
@@ -109,7 +114,7 @@ def _local_thickness(p: np.ndarray, n: np.ndarray, sources: np.ndarray, max_mm: 
 
 
 def casting_descriptor(vertices: np.ndarray, triangles: np.ndarray, normals: np.ndarray, sources: np.ndarray, *,
-                       max_mm: float, wall_deg: float) -> np.ndarray:
+                       max_mm: float, wall_deg: float, up_switch: float) -> np.ndarray:
     """The casting-engineer block of a feature mesh.
 
     Args:
@@ -119,6 +124,7 @@ def casting_descriptor(vertices: np.ndarray, triangles: np.ndarray, normals: np.
         sources: (k,) int vertex indices the thickness rays start from (the key points).
         max_mm: longest ray (the thickness histogram's range).
         wall_deg: a surface whose normal is within this angle of the plane normal to ``m`` is a wall.
+        up_switch: see :func:`ffc_cad.descriptors.upaxis.up_axis` (``Params.up_switch``).
 
     Returns:
         (N_CASTING,) float64 in [0, 1], the values listed in the module docstring.
@@ -143,7 +149,7 @@ def casting_descriptor(vertices: np.ndarray, triangles: np.ndarray, normals: np.
     w = np.bincount(tri.ravel(), weights=np.repeat(areas / 3.0, 3), minlength=len(v))  # vertex areas
     used = w > 0
     centred = v - (v * w[:, None]).sum(axis=0) / w.sum()
-    m = _up_axis(tri_n, areas, centred, w)
+    m = _up_axis(tri_n, areas, centred, w, up_switch)
 
     height = _span((centred @ m)[used], w[used])
     flat = centred - np.outer(centred @ m, m)

@@ -6,7 +6,8 @@ measures both from the key points alone, invariant to rotation, translation and 
 
 * ``m`` = the normalised sum of the key point normals. Walls of a protrusion cancel out, its top and
   shoulders remain, so ``m`` is the feature's "up" (falls back to the least-spread axis when the sum
-  vanishes).
+  vanishes); with ``up_switch`` below 0.25, a principal direction of the normals that fits them better
+  (:func:`ffc_cad.descriptors.upaxis.up_axis`: a boss merged into a wall keeps walls that do not cancel).
 * **orientation histogram** (``n_orient`` bins, odd so that walls, ``n . m = 0``, fall in the middle of
   a bin and not on an edge): the distribution of ``n_j . m`` over [-1, 1]. A boss
   has a peak at 1 (top) and at 0 (its wall, and the hole's); a rib mostly 0; a pad mostly 1; a dome
@@ -23,6 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ffc_cad.descriptors.upaxis import up_axis
+
 __all__ = ["N_PROPORTIONS", "proportion_descriptor"]
 
 N_PROPORTIONS = 3
@@ -33,13 +36,15 @@ def _span(x: np.ndarray) -> float:
     return float(hi - lo)
 
 
-def proportion_descriptor(points: np.ndarray, normals: np.ndarray, *, n_orient: int) -> np.ndarray:
+def proportion_descriptor(points: np.ndarray, normals: np.ndarray, *, n_orient: int,
+                          up_switch: float) -> np.ndarray:
     """Orientation histogram and proportions of a feature.
 
     Args:
         points: (k, 3) float key point positions, mm.
         normals: (k, 3) float outward unit normals at the key points.
         n_orient: bins of the orientation histogram over ``n . m`` in [-1, 1].
+        up_switch: see :func:`ffc_cad.descriptors.upaxis.up_axis` (``Params.up_switch``).
 
     Returns:
         (n_orient + 3,) float64: the orientation histogram (sums to 1), then ``b/a``, ``h/a``, ``h/b``
@@ -53,14 +58,13 @@ def proportion_descriptor(points: np.ndarray, normals: np.ndarray, *, n_orient: 
     if p.ndim != 2 or p.shape[1] != 3 or p.shape != n.shape or len(p) < 3:
         raise ValueError("points and normals must both be (k, 3) with k >= 3")
     centred = p - p.mean(axis=0)
-    s = n.sum(axis=0)
-    norm = float(np.linalg.norm(s))
-    if norm < 1e-6 * len(n):
+    up = up_axis(n, np.ones(len(n)), switch=up_switch, tiny=1e-6 * len(n))
+    if up is None:
         # a closed or symmetric feature: take the axis along which the points spread least
         _, vecs = np.linalg.eigh(centred.T @ centred)
         m = vecs[:, 0]
     else:
-        m = s / norm
+        m = up
     cos = np.clip(n @ m, -1.0, 1.0)
     hist, _ = np.histogram(cos, bins=n_orient, range=(-1.0, 1.0))
     hist = hist / hist.sum()

@@ -45,6 +45,10 @@ SCHEMA_VERSION = 3
 READABLE_SCHEMAS = (2, 3)
 #: what a schema-2 file meant by the fields schema 3 added
 _SCHEMA2_MEANT = {"casting_weight": 0.0, "classifier": "knn"}
+#: what any file meant by a field it does not hold (added within schema 3): models trained before
+#: Params.up_switch took a feature's up from the plain normal sum, and must be applied so whatever
+#: the default becomes
+_ABSENT_MEANT = {"up_switch": 0.25}
 _ARRAYS = ("codebook", "vectors", "labels")
 _NPY_MAGIC = b"\x93NUMPY"
 
@@ -176,6 +180,7 @@ def _build(meta: dict[str, Any], arrays: dict[str, np.ndarray], path: Path) -> F
         raise ModelError("malformed model.json: training must be an object", path)
     if meta.get("schema_version") == 2:
         raw = {**_SCHEMA2_MEANT, **raw}
+    raw = {**_ABSENT_MEANT, **raw}
     try:
         params = Params.from_dict(raw)
     except (ValueError, TypeError) as err:
