@@ -263,9 +263,9 @@ _INT_MIN: dict[str, int] = {
 #: float fields, their bound and whether the bound itself is excluded
 _FLOAT_MIN: dict[str, tuple[float, bool]] = {
     "target_edge_mm": (0.0, True), "pfh_radius_mm": (0.0, True), "th_max_mm": (0.0, True),
-    "kmeans_tol": (0.0, False), "casting_wall_deg": (0.0, True), "up_switch": (0.0, False), "casting_weight": (0.0, False),
-    "max_features": (0.0, False), "svm_c": (0.0, True), "learning_rate": (0.0, True), "th_weight": (0.0, False),
-    "shape_weight": (0.0, False), "bof_weight": (0.0, False),
+    "kmeans_tol": (0.0, False), "casting_wall_deg": (0.0, True), "up_switch": (0.0, False),
+    "casting_weight": (0.0, False), "max_features": (0.0, False), "svm_c": (0.0, True), "learning_rate": (0.0, True),
+    "th_weight": (0.0, False), "shape_weight": (0.0, False), "bof_weight": (0.0, False),
     "abstain_below": (0.0, False), "vote_temperature": (0.0, True),
 }
 _SEED_MAX = 2**32 - 1  # numpy / scikit-learn random states

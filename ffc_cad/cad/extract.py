@@ -798,7 +798,7 @@ def _axial_bosses(g: FaceGraph, free: np.ndarray, blend: np.ndarray, p: ExtractP
         fs = np.array(sorted(group))
         for j in sorted(join):
             fs = np.union1d(fs, out[j])
-        sides = fs[coax[fs] & (key[fs, 7] > 0) & np.isin(np.array(g.surface)[fs], ("cylinder", "cone"))]
+        sides = fs[coax[fs] & convex_rev[fs]]
         # cored: a bore or hole parallel to the axis (not always on it: the round of a corner boss is
         # centred off its screw hole)
         holes = hole[fs]

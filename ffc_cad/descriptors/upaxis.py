@@ -60,7 +60,8 @@ def up_axis(normals: np.ndarray, weights: np.ndarray, *, switch: float, tiny: fl
     """
     n = np.asarray(normals, dtype=np.float64)
     w = np.asarray(weights, dtype=np.float64)
-    s = (n * w[:, None]).sum(axis=0)
+    nw = n * w[:, None]
+    s = nw.sum(axis=0)
     norm = float(np.linalg.norm(s))
     if norm < tiny:
         return None
@@ -68,7 +69,7 @@ def up_axis(normals: np.ndarray, weights: np.ndarray, *, switch: float, tiny: fl
     if switch >= 0.25:  # E is at most 0.25: no direction can beat the sum by that much
         return best
     best_e = axis_misfit(n, w, best)
-    _, vecs = np.linalg.eigh((n * w[:, None]).T @ n)
+    _, vecs = np.linalg.eigh(nw.T @ n)
     for e in vecs.T:
         err = axis_misfit(n, w, e)
         if err < best_e - switch:
