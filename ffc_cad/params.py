@@ -108,6 +108,10 @@ class Params:
             principal direction of the normals is nearer parallel or normal to all of them by this much
             (:mod:`ffc_cad.descriptors.upaxis`). 0.25 or more (the default): always the sum. 0.05 was
             tried and not adopted (``docs/evaluation/trial-up-switch``).
+        casting_reach: the casting block's thickness rays run up to max(``th_max_mm``, this times the
+            feature's diameter). 0: ``th_max_mm`` alone, so a boss or block thicker than that finds no
+            exit and reads like a pad's top; 1 or more: every ray can cross the whole feature, which
+            makes the ray values as scale-free as the rest of the block.
 
     Raises:
         ParamsError: on construction, a value out of range or of the wrong type (see :meth:`check`).
@@ -149,6 +153,7 @@ class Params:
     codebook_n_init: int = 2
     casting_wall_deg: float = 30.0
     up_switch: float = 0.25
+    casting_reach: float = 0.0
     # chosen by nested cross-validation on the training data only (benchmarks/select_classifier.py,
     # docs/evaluation/classifier-selection): gradient boosting on the vector with the casting block
     # scored 0.944 on the outer folds, the k-NN 0.900, the previous [BoF | TH | 2 shape] k-NN 0.893;
@@ -264,6 +269,7 @@ _INT_MIN: dict[str, int] = {
 _FLOAT_MIN: dict[str, tuple[float, bool]] = {
     "target_edge_mm": (0.0, True), "pfh_radius_mm": (0.0, True), "th_max_mm": (0.0, True),
     "kmeans_tol": (0.0, False), "casting_wall_deg": (0.0, True), "up_switch": (0.0, False),
+    "casting_reach": (0.0, False),
     "casting_weight": (0.0, False), "max_features": (0.0, False), "svm_c": (0.0, True), "learning_rate": (0.0, True),
     "th_weight": (0.0, False), "shape_weight": (0.0, False), "bof_weight": (0.0, False),
     "abstain_below": (0.0, False), "vote_temperature": (0.0, True),

@@ -195,3 +195,49 @@ def test_boss_merged_into_a_wall_keeps_its_axis_with_up_switch(keep_deg):
     assert d[IDX["draft"]] == pytest.approx(0.5, abs=0.02)
     assert d[IDX["core_ratio"]] == pytest.approx(0.4, abs=0.03)
     assert _inv(d[IDX["height_over_diameter"]]) == pytest.approx(_inv(full[IDX["height_over_diameter"]]), rel=0.05)
+
+
+def _scaled(mesh, factor: float):
+    v, t, n = mesh
+    return v * factor, t, n
+
+
+@pytest.mark.parametrize("factor", [2.0, 5.0])
+def test_casting_reach_makes_the_ray_values_scale_free(factor):
+    """A solid boss 16 mm across and the same boss scaled up: at the default reach (``th_max_mm`` =
+    60 mm) the big one's rays find no exit and it reads like a pad's top; with ``casting_reach`` 1 its
+    ray values are the small one's (every value of the block is a ratio)."""
+    small = _boss(8.0, 12.0, spacing=0.5)
+    v, t, n = _scaled(small, factor)
+    # the same number of vertices along the walls as the small boss: only the scale differs
+    d_small = _all(small)
+    near = partial(casting.casting_descriptor, wall_deg=P.casting_wall_deg, up_switch=P.up_switch)
+    plain = near(v, t, n, np.arange(len(v)), max_mm=casting.ray_reach_mm(v, P.th_max_mm, 0.0))
+    reach = near(v, t, n, np.arange(len(v)), max_mm=casting.ray_reach_mm(v, P.th_max_mm, 1.0))
+    ray = [IDX[k] for k in ("ray_hit_share", "height_over_thickness", "thickness_over_length")]
+    if 16.0 * factor > P.th_max_mm:
+        assert plain[IDX["ray_hit_share"]] < 0.5 * d_small[IDX["ray_hit_share"]]
+    np.testing.assert_allclose(reach[ray], d_small[ray], atol=0.02)
+    np.testing.assert_allclose(reach[:6], d_small[:6], atol=1e-9)  # the wall values never depended on it
+
+
+def test_ray_reach_is_the_diameter_and_invariant():
+    v, _, _ = _rib(40.0, 3.0, 12.0)
+    assert casting.ray_reach_mm(v, 60.0, 0.0) == 60.0
+    assert casting.ray_reach_mm(v, 10.0, 0.0) == 10.0
+    d = casting.ray_reach_mm(v, 1.0, 1.0)
+    far = np.linalg.norm(v[:, None, :] - v[None, ::7, :], axis=2).max()
+    assert far <= d <= 2 * far
+    rot = v[::-1] @ _rotation(3).T + np.array([5.0, -40.0, 7.0])
+    assert casting.ray_reach_mm(rot, 1.0, 1.0) == pytest.approx(d, rel=1e-12)
+    assert casting.ray_reach_mm(v, 100.0, 1.0) == 100.0  # never shorter than the histogram's range
+
+
+def test_long_rays_sampled_sparser_find_the_same_exits(monkeypatch):
+    """Beyond ``_MAX_STEPS`` samples a ray is sampled sparser with a grown query ball: the thickness
+    of a boss's wall comes out as with a sample every ``tol``."""
+    v, t, n = _boss(10.0, 8.0, core=4.0)
+    full = _all((v, t, n))
+    monkeypatch.setattr(casting, "_MAX_STEPS", 20)
+    sparse = _all((v, t, n))
+    np.testing.assert_allclose(sparse[6:], full[6:], atol=0.02)

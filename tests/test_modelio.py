@@ -191,3 +191,19 @@ def test_a_model_from_before_up_switch_describes_as_it_was_trained(tmp_path: Pat
     del meta["params"]["up_switch"]
     old = _write(tmp_path / "old.npz", {**members, "model.json": json.dumps(meta).encode()})
     assert load_model(old).params_.up_switch == 0.25
+
+
+def test_a_model_from_before_casting_reach_casts_its_rays_as_trained(tmp_path: Path) -> None:
+    """A file written before ``Params.casting_reach`` existed cast its thickness rays ``th_max_mm`` far:
+    it loads with 0 whatever the default, and a file with the field keeps its value."""
+    train, y = _dataset(["boss", "other", "rib"], per=4, seed=0)
+    clf = FeatureClassifier(Params(n_words=6, k_neighbors=3, shape_weight=0.0, casting_weight=0.0, classifier="knn",
+                                   casting_reach=1.0)).fit(train, y)
+    path = tmp_path / "m.npz"
+    save_model(clf, path)
+    assert load_model(path).params_.casting_reach == 1.0
+    members = _members(path)
+    meta = json.loads(members["model.json"])
+    del meta["params"]["casting_reach"]
+    old = _write(tmp_path / "old.npz", {**members, "model.json": json.dumps(meta).encode()})
+    assert load_model(old).params_.casting_reach == 0.0

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ffc_cad.descriptors.casting import casting_descriptor
+from ffc_cad.descriptors.casting import casting_descriptor, ray_reach_mm
 from ffc_cad.descriptors.fpfh import fpfh_descriptors
 from ffc_cad.descriptors.keypoints import keypoint_options, n_keypoints_for, sample_keypoints
 from ffc_cad.descriptors.pfh import pfh_descriptors
@@ -90,7 +90,8 @@ def describe(mesh: SurfaceMesh, params: Params) -> FeatureDescriptor:
     kp_n = np.asarray(mesh.normals, np.float64)[kp]
     shape = proportion_descriptor(kp_xyz, kp_n, n_orient=params.orient_bins, up_switch=params.up_switch)
     t4 = time.perf_counter()
-    casting = casting_descriptor(mesh.vertices, mesh.triangles, mesh.normals, kp, max_mm=params.th_max_mm,
+    casting = casting_descriptor(mesh.vertices, mesh.triangles, mesh.normals, kp,
+                                 max_mm=ray_reach_mm(mesh.vertices, params.th_max_mm, params.casting_reach),
                                  wall_deg=params.casting_wall_deg, up_switch=params.up_switch)
     t5 = time.perf_counter()
     return FeatureDescriptor(keypoints=kp, keypoint_xyz=kp_xyz, pfh=pfh, th=th,

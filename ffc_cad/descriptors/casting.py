@@ -18,9 +18,11 @@ B-reps. Every value is a ratio or an angle, invariant to rotation, translation a
 * **outer / core radius**: a wall point faces outward when its normal points away from ``c``. ``R``
   and ``r`` are the area-weighted median distances from ``c`` of the outward and inward wall points.
 * **local thickness**: from each ray source (the key points), a ray into the material (along the
-  inward normal) up to ``max_mm``; it stops at the nearest vertex within a lateral tolerance whose
-  normal faces the other way (the surface where the ray leaves the material). A rib's side gives its
-  thickness, a boss's wall its diameter (or wall thickness when cored); a pad's top finds nothing.
+  inward normal) up to ``max_mm`` (:func:`ray_reach_mm`: the thickness histogram's range, or with
+  ``Params.casting_reach`` the feature's diameter when that is longer); it stops at the nearest vertex
+  within a lateral tolerance whose normal faces the other way (the surface where the ray leaves the
+  material). A rib's side gives its thickness, a boss's wall its diameter (or wall thickness when
+  cored); a pad's top finds nothing.
 * **draft**: the area-weighted median of ``asin(n . m)`` over the walls (positive: the wall leans
   inward as it rises, as a drafted protrusion does).
 
@@ -32,8 +34,8 @@ clipped to [-1, 1] and mapped to [0, 1]; 6. share of rays that hit (the surface 
 along them); 7. height over median thickness ``h / t``; 8. thickness over footprint length ``t / a``;
 9. thickness spread (interquartile range over median).
 
-Cost: ``O(n log n)`` for the vertex KD-tree and ``O(k max_mm / tol)`` queries for ``k`` ray sources
-(``tol`` = 1.5 median edges; ``k`` is bounded by ``Params.max_keypoints``, ``n`` by ``Params.max_vertices``).
+Cost: ``O(n log n)`` for the vertex KD-tree and ``O(k min(max_mm / tol, 512))`` queries for ``k`` ray
+sources (``tol`` = 1.5 median edges; ``k`` is bounded by ``Params.max_keypoints``, ``n`` by ``Params.max_vertices``).
 """
 
 from __future__ import annotations
@@ -43,7 +45,7 @@ from scipy.spatial import cKDTree
 
 from ffc_cad.descriptors.upaxis import up_axis
 
-__all__ = ["N_CASTING", "CASTING_NAMES", "casting_descriptor"]
+__all__ = ["N_CASTING", "CASTING_NAMES", "casting_descriptor", "ray_reach_mm"]
 
 #: names of the values, in order
 CASTING_NAMES: tuple[str, ...] = ("wall_fraction", "core_share", "core_ratio", "roundness", "height_over_diameter",
@@ -53,6 +55,7 @@ N_CASTING = len(CASTING_NAMES)
 
 _CHUNK_QUERIES = 1 << 15  # ray samples per KD-tree query: keeps the temporaries small
 _NEAR = 4  # vertices looked at per ray sample
+_MAX_STEPS = 512  # samples per ray: beyond this the samples are spaced further apart, so cost stays bounded
 _DRAFT_SCALE_DEG = 15.0
 
 
@@ -84,22 +87,48 @@ def _up_axis(tri_normals: np.ndarray, areas: np.ndarray, centred: np.ndarray, w:
     return m
 
 
+def ray_reach_mm(vertices: np.ndarray, th_max_mm: float, reach: float) -> float:
+    """How far the thickness rays of a feature run: max(``th_max_mm``, ``reach`` times its diameter).
+
+    Args:
+        vertices: (n, 3) float positions of the feature mesh, mm.
+        th_max_mm: the thickness histogram's range (``Params.th_max_mm``), the least reach.
+        reach: ``Params.casting_reach``; 0 gives ``th_max_mm``.
+
+    Returns:
+        The longest ray, mm. The diameter is twice the largest distance from the vertices' mean, which
+        is rotation, translation and order invariant and at least the largest vertex-to-vertex distance.
+    """
+    if reach <= 0:
+        return float(th_max_mm)
+    v = np.asarray(vertices, dtype=np.float64)
+    diameter = 2.0 * float(np.sqrt(((v - v.mean(axis=0)) ** 2).sum(axis=1).max()))
+    return max(float(th_max_mm), reach * diameter)
+
+
 def _local_thickness(p: np.ndarray, n: np.ndarray, sources: np.ndarray, max_mm: float, tol: float) -> np.ndarray:
     """(k,) distance along the inward normal of each source to the surface where the ray leaves (nan: none).
 
     The ray is sampled every ``tol`` up to ``max_mm``; the vertices within ``tol`` of a sample (a KD-tree
     query, at most ``_NEAR`` each) whose outward normal follows the ray are exits; the nearest exit
-    along the ray wins. Cost: ``k * max_mm / tol`` queries, independent of the mesh size.
+    along the ray wins. A ray longer than ``_MAX_STEPS * tol`` is sampled ``_MAX_STEPS`` times, with the
+    query ball grown so that consecutive balls still cover every point within ``tol`` of the ray.
+    Cost: ``k * min(max_mm / tol, _MAX_STEPS)`` queries, independent of the mesh and feature size.
     """
     tree = cKDTree(p)
-    steps = np.arange(1, int(np.ceil(max_mm / tol)) + 1) * tol                  # (s,)
+    n_steps = int(np.ceil(max_mm / tol))
+    step, ball = tol, tol
+    if n_steps > _MAX_STEPS:
+        n_steps, step = _MAX_STEPS, max_mm / _MAX_STEPS
+        ball = float(np.hypot(tol, 0.5 * step))
+    steps = np.arange(1, n_steps + 1) * step                                     # (s,)
     out = np.full(len(sources), np.nan)
     chunk = max(1, _CHUNK_QUERIES // len(steps))
     for c0 in range(0, len(sources), chunk):
         src = sources[c0:c0 + chunk]
         d = -n[src]                                                               # (c, 3) into the material
         samples = p[src][:, None, :] + steps[None, :, None] * d[:, None, :]      # (c, s, 3)
-        dist, idx = tree.query(samples.reshape(-1, 3), k=_NEAR, distance_upper_bound=tol)
+        dist, idx = tree.query(samples.reshape(-1, 3), k=_NEAR, distance_upper_bound=ball)
         found = np.isfinite(dist)
         idx = np.where(found, idx, 0).reshape(len(src), -1)                      # (c, s * NEAR)
         found = found.reshape(len(src), -1)

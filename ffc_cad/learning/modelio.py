@@ -46,9 +46,10 @@ READABLE_SCHEMAS = (2, 3)
 #: what a schema-2 file meant by the fields schema 3 added
 _SCHEMA2_MEANT = {"casting_weight": 0.0, "classifier": "knn"}
 #: what any file meant by a field it does not hold (added within schema 3): models trained before
-#: Params.up_switch took a feature's up from the plain normal sum, and must be applied so whatever
-#: the default becomes
-_ABSENT_MEANT = {"up_switch": 0.25}
+#: Params.up_switch took a feature's up from the plain normal sum, and those trained before
+#: Params.casting_reach cast their thickness rays th_max_mm far; both must be applied so whatever the
+#: defaults become
+_ABSENT_MEANT = {"up_switch": 0.25, "casting_reach": 0.0}
 _ARRAYS = ("codebook", "vectors", "labels")
 _NPY_MAGIC = b"\x93NUMPY"
 
