@@ -109,9 +109,10 @@ class Params:
             (:mod:`ffc_cad.descriptors.upaxis`). 0.25 or more (the default): always the sum. 0.05 was
             tried and not adopted (``docs/evaluation/trial-up-switch``).
         casting_reach: the casting block's thickness rays run up to max(``th_max_mm``, this times the
-            feature's diameter). 0: ``th_max_mm`` alone, so a boss or block thicker than that finds no
-            exit and reads like a pad's top; 1 or more: every ray can cross the whole feature, which
-            makes the ray values as scale-free as the rest of the block.
+            feature's diameter). 0 (before this setting existed): ``th_max_mm`` alone, so a boss or block
+            thicker than that finds no exit and reads like a pad's top; 1 (the default) or more: every
+            ray can cross the whole feature, which makes the ray values as scale-free as the rest of
+            the block.
 
     Raises:
         ParamsError: on construction, a value out of range or of the wrong type (see :meth:`check`).
@@ -153,7 +154,9 @@ class Params:
     codebook_n_init: int = 2
     casting_wall_deg: float = 30.0
     up_switch: float = 0.25
-    casting_reach: float = 0.0
+    # restores the block's scale-freedom for features thicker than th_max_mm; adopted by the nested CV on
+    # the training data under a rule written before it ran (docs/evaluation/trial-casting-reach)
+    casting_reach: float = 1.0
     # chosen by nested cross-validation on the training data only (benchmarks/select_classifier.py,
     # docs/evaluation/classifier-selection): gradient boosting on the vector with the casting block
     # scored 0.944 on the outer folds, the k-NN 0.900, the previous [BoF | TH | 2 shape] k-NN 0.893;
@@ -166,8 +169,8 @@ class Params:
     learning_rate: float = 0.2
     # fitted by likelihood to this recipe's out-of-fold probabilities on the training set, folds grouped by
     # feature kind (the same command): on kinds of feature it never saw the booster is over-confident
-    # (ECE 0.185 untempered, 0.013 tempered with the other folds' T); grouped by part it would be 2.70
-    vote_temperature: float = 4.75
+    # (ECE 0.192 untempered, 0.012 tempered with the other folds' T); grouped by part it would be 2.57
+    vote_temperature: float = 4.85
 
     def __post_init__(self) -> None:
         # enums given by value ("air") become members; anything else is refused with one line
