@@ -197,19 +197,13 @@ def test_boss_merged_into_a_wall_keeps_its_axis_with_up_switch(keep_deg):
     assert _inv(d[IDX["height_over_diameter"]]) == pytest.approx(_inv(full[IDX["height_over_diameter"]]), rel=0.05)
 
 
-def _scaled(mesh, factor: float):
-    v, t, n = mesh
-    return v * factor, t, n
-
-
 @pytest.mark.parametrize("factor", [2.0, 5.0])
 def test_casting_reach_makes_the_ray_values_scale_free(factor):
     """A solid boss 16 mm across and the same boss scaled up: at the default reach (``th_max_mm`` =
     60 mm) the big one's rays find no exit and it reads like a pad's top; with ``casting_reach`` 1 its
     ray values are the small one's (every value of the block is a ratio)."""
     small = _boss(8.0, 12.0, spacing=0.5)
-    v, t, n = _scaled(small, factor)
-    # the same number of vertices along the walls as the small boss: only the scale differs
+    v, t, n = small[0] * factor, small[1], small[2]  # the same mesh, scaled: only the size differs
     d_small = _all(small)
     near = partial(casting.casting_descriptor, wall_deg=P.casting_wall_deg, up_switch=P.up_switch)
     plain = near(v, t, n, np.arange(len(v)), max_mm=casting.ray_reach_mm(v, P.th_max_mm, 0.0))

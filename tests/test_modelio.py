@@ -177,33 +177,24 @@ def test_same_model_same_bytes(tmp_path) -> None:
     assert a.read_bytes() == b.read_bytes()
 
 
-def test_a_model_from_before_up_switch_describes_as_it_was_trained(tmp_path: Path) -> None:
-    """A file written before ``Params.up_switch`` existed was trained with the plain normal sum as the
-    feature's up; it is applied so (0.25: never switch), and a file with the field keeps its value."""
+@pytest.mark.parametrize("field, stored, meant", [
+    # trained with the plain normal sum as the feature's up (0.25: never switch)
+    ("up_switch", 0.05, 0.25),
+    # cast its thickness rays th_max_mm far, whatever the default has become
+    ("casting_reach", 2.0, 0.0),
+])
+def test_a_model_from_before_a_field_describes_as_it_was_trained(tmp_path: Path, field: str, stored: float,
+                                                                  meant: float) -> None:
+    """A file written before a describing field existed loads with what it was trained with, not with
+    today's default; a file that holds the field keeps its value."""
     train, y = _dataset(["boss", "other", "rib"], per=4, seed=0)
     clf = FeatureClassifier(Params(n_words=6, k_neighbors=3, shape_weight=0.0, casting_weight=0.0, classifier="knn",
-                                   up_switch=0.05)).fit(train, y)
+                                   **{field: stored})).fit(train, y)
     path = tmp_path / "m.npz"
     save_model(clf, path)
-    assert load_model(path).params_.up_switch == 0.05
+    assert getattr(load_model(path).params_, field) == stored
     members = _members(path)
     meta = json.loads(members["model.json"])
-    del meta["params"]["up_switch"]
+    del meta["params"][field]
     old = _write(tmp_path / "old.npz", {**members, "model.json": json.dumps(meta).encode()})
-    assert load_model(old).params_.up_switch == 0.25
-
-
-def test_a_model_from_before_casting_reach_casts_its_rays_as_trained(tmp_path: Path) -> None:
-    """A file written before ``Params.casting_reach`` existed cast its thickness rays ``th_max_mm`` far:
-    it loads with 0 whatever the default, and a file with the field keeps its value."""
-    train, y = _dataset(["boss", "other", "rib"], per=4, seed=0)
-    clf = FeatureClassifier(Params(n_words=6, k_neighbors=3, shape_weight=0.0, casting_weight=0.0, classifier="knn",
-                                   casting_reach=1.0)).fit(train, y)
-    path = tmp_path / "m.npz"
-    save_model(clf, path)
-    assert load_model(path).params_.casting_reach == 1.0
-    members = _members(path)
-    meta = json.loads(members["model.json"])
-    del meta["params"]["casting_reach"]
-    old = _write(tmp_path / "old.npz", {**members, "model.json": json.dumps(meta).encode()})
-    assert load_model(old).params_.casting_reach == 0.0
+    assert getattr(load_model(old).params_, field) == meant
