@@ -101,7 +101,7 @@ def _described(folder: Path, params, workers: int | None):
 
 
 def _generalisation(eval_dir: Path, model, shipped, paper, workers: int | None) -> dict:
-    from ffc_cad.evaluation.holdout import score_described
+    from ffc_cad.evaluation.holdout import feature_kinds, score_described
     from ffc_cad.learning.recipe import with_recipe
 
     sets = [("paper-like-s1", "generated paper-like set, seed 1", BUILD / "paper-like-s1"),
@@ -130,7 +130,7 @@ def _generalisation(eval_dir: Path, model, shipped, paper, workers: int | None) 
             rdir = eval_dir / (f"holdout-{slug}" + ("" if name == "shipped" else "-paper"))
             rdir.mkdir(parents=True, exist_ok=True)
             r = score_described(clf, data, model_name="bundled" if name == "shipped" else "bundled, paper's recipe",
-                                dataset=_rel(folder), report_dir=rdir)
+                                dataset=_rel(folder), report_dir=rdir, kinds=feature_kinds(folder))
             entry[name] = {"accuracy": r["accuracy"], "recall": r["recall"], "confusion": r["confusion"],
                            "config": r["config"], "report": _rel(rdir / "holdout.json")}
         print(f"scored {_rel(folder)} ({entry['n_features']} features) in {time.perf_counter() - t0:.0f} s", flush=True)

@@ -484,3 +484,41 @@ def test_evaluation_loader_rejects_a_bad_face_reference_like_train(tmp_path, mon
     clear_memo()
     with pytest.raises(InputError, match="Face40"):
         load_eval_data(tmp_path, Params())
+
+
+def test_feature_kinds_come_from_the_maps_and_the_synth_manifest(tmp_path):
+    from ffc_cad.evaluation.holdout import feature_kinds
+
+    (tmp_path / "a.features.json").write_text(json.dumps({"format": "ffc-features/1", "part": "../x/a.stp", "features": [
+        {"id": "boss-1", "faces": ["Face1"], "label": "boss", "kind": "eye lug"},
+        {"id": "rib-1", "faces": ["Face2"], "label": "rib"}]}))
+    (tmp_path / "manifest.json").write_text(json.dumps({"records": [
+        {"step": "part_0001.step", "kinds": {"other-1": "other-lug"}}]}))
+    (tmp_path / "broken.features.json").write_text("{")  # the description reports it; here it is skipped
+    assert feature_kinds(tmp_path) == {"a.stp#boss-1": "eye lug", "part_0001.step#other-1": "other-lug"}
+
+
+def test_holdout_report_names_the_kind_of_each_misclassified_feature(tmp_path):
+    from ffc_cad.evaluation.holdout import score_described
+    from ffc_cad.learning.classifier import FeatureClassifier
+    from ffc_cad.pipeline import DatasetDescriptors
+
+    params = Params(classifier="knn", casting_weight=0.0)
+    train = synth({"boss": 10, "rib": 10, "other": 10}, d=params.pfh_dim, n_th=params.th_bins, seed=3)
+    test = synth({"boss": 6, "rib": 6, "other": 6}, d=params.pfh_dim, n_th=params.th_bins, seed=4)
+    clf = FeatureClassifier(params).fit(train.descriptors, train.labels)
+    # swap two labels so that at least two features are wrong, whatever the model predicts
+    pred = [str(p) for p in clf.predict(test.descriptors)]
+    labels = list(test.labels)
+    wrong = [i for i in range(len(labels)) if labels[i] != pred[i]]
+    for i in range(2):
+        if i not in wrong:
+            labels[i] = next(c for c in ("boss", "rib", "other") if c != pred[i])
+    data = DatasetDescriptors(list(test.descriptors), labels, list(test.ids), [0] * len(labels), [{}] * len(labels), [])
+    kinds = {test.ids[0]: "kind-zero"}
+    rep = score_described(clf, data, model_name="m", dataset="d", report_dir=tmp_path, kinds=kinds)
+    assert rep["features"][0]["kind"] == "kind-zero" and "kind" not in rep["features"][1]
+    md = (tmp_path / "holdout.md").read_text()
+    assert f"- `{test.ids[0]}`: {labels[0]} -> {pred[0]} (kind-zero)" in md
+    assert f"- `{test.ids[1]}`: {labels[1]} -> {pred[1]}\n" in md
+    assert json.loads((tmp_path / "holdout.json").read_text())["features"][0]["kind"] == "kind-zero"

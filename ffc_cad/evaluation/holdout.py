@@ -18,7 +18,7 @@ from ffc_cad.evaluation.report_md import fmt
 from ffc_cad.evaluation.runner import json_safe
 from ffc_cad.evaluation.vectors import shipped_kind, vector_label
 
-__all__ = ["HOLDOUT_SCHEMA", "score_model", "score_described", "render_holdout_md"]
+__all__ = ["HOLDOUT_SCHEMA", "score_model", "score_described", "render_holdout_md", "feature_kinds"]
 
 HOLDOUT_SCHEMA = "ffc-holdout/1"
 
@@ -51,11 +51,42 @@ def score_model(clf: Any, dataset_dir: str | Path, *, model_name: str, report_di
         except OSError as exc:
             raise OutputError(f"cannot create the report folder ({exc.strerror})", report_dir) from None
     data = describe_dataset(dataset_dir, clf.params_, progress=progress, workers=workers)
-    return score_described(clf, data, model_name=model_name, dataset=str(dataset_dir), report_dir=report_dir)
+    return score_described(clf, data, model_name=model_name, dataset=str(dataset_dir), report_dir=report_dir,
+                           kinds=feature_kinds(dataset_dir))
+
+
+def feature_kinds(dataset_dir: str | Path) -> dict[str, str]:
+    """What each labelled feature is, for reading a report: ``PART#id`` -> the ``kind`` string of its map
+    entry, or the kind ``ffc synth``'s ``manifest.json`` gives it. Features with neither are left out.
+
+    Args:
+        dataset_dir: folder of ``PART.step`` + ``PART.features.json`` pairs.
+
+    Returns:
+        ``{"PART#id": kind}``, ``PART`` the part file's name as the reports name it. Unreadable maps are
+        skipped: the description reports them.
+    """
+    out: dict[str, str] = {}
+    folder = Path(dataset_dir)
+    manifest = folder / "manifest.json"
+    if manifest.is_file():
+        try:
+            for r in json.loads(manifest.read_text())["records"]:
+                out.update({f"{Path(r['step']).name}#{fid}": str(k) for fid, k in r.get("kinds", {}).items()})
+        except (OSError, ValueError, KeyError, TypeError, AttributeError):
+            pass
+    for path in sorted(folder.glob("*.features.json")):
+        try:
+            fmap = json.loads(path.read_text())
+            part = Path(str(fmap["part"])).name
+            out.update({f"{part}#{f['id']}": str(f["kind"]) for f in fmap["features"] if "kind" in f})
+        except (OSError, ValueError, KeyError, TypeError, AttributeError):
+            continue
+    return out
 
 
 def score_described(clf: Any, data: Any, *, model_name: str, dataset: str,
-                    report_dir: Path | None = None) -> dict[str, Any]:
+                    report_dir: Path | None = None, kinds: dict[str, str] | None = None) -> dict[str, Any]:
     """:func:`score_model` on features already described with the model's parameters.
 
     Args:
@@ -64,6 +95,7 @@ def score_described(clf: Any, data: Any, *, model_name: str, dataset: str,
         model_name: what the report calls the model.
         dataset: what the report calls the folder.
         report_dir: an existing folder for ``holdout.json`` and ``holdout.md``, or None.
+        kinds: ``PART#id`` -> what the feature is (:func:`feature_kinds`), shown beside each error.
 
     Returns:
         The report dict (see :func:`score_model`).
@@ -80,7 +112,8 @@ def score_described(clf: Any, data: Any, *, model_name: str, dataset: str,
         "schema": HOLDOUT_SCHEMA, "dataset": dataset, "model": model_name, "params": params.to_dict(),
         "n_features": len(pred), "classes": classes, "accuracy": res["accuracy"], "recall": res["recall"],
         "precision": res["precision"], "confusion": res["confusion"], "config": res["config"],
-        "features": [{"id": i, "label": t, "predicted": p} for i, t, p in zip(data.ids, data.labels, pred)],
+        "features": [{"id": i, "label": t, "predicted": p, **({"kind": kinds[i]} if kinds and i in kinds else {})}
+                     for i, t, p in zip(data.ids, data.labels, pred)],
         "skipped": [{"id": i, "reason": r} for i, r in data.skipped],
     }
     report = json_safe(report)
@@ -106,7 +139,8 @@ def render_holdout_md(report: dict[str, Any]) -> str:
                      + f" | {fmt(report['recall'].get(t))} |")
     wrong = [f for f in report["features"] if f["label"] != f["predicted"]]
     lines += ["", f"Misclassified ({len(wrong)}):", ""]
-    lines += [f"- `{f['id']}`: {f['label']} -> {f['predicted']}" for f in wrong]
+    lines += [f"- `{f['id']}`: {f['label']} -> {f['predicted']}" + (f" ({f['kind']})" if f.get("kind") else "")
+              for f in wrong]
     if report["skipped"]:
         lines += ["", f"Left out ({len(report['skipped'])}):", ""]
         lines += [f"- `{s['id']}`: {s['reason']}" for s in report["skipped"]]
