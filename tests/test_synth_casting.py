@@ -337,3 +337,107 @@ def test_ring_rib_is_an_open_thin_ring() -> None:
         ang = np.sort(np.degrees(np.arctan2(pts[:, 1], pts[:, 0])))
         gap = max(np.diff(ang).max(), 360.0 - (ang[-1] - ang[0]))
         assert 30.0 <= gap <= 170.0, (gap, spec.params)  # open: a C, not a closed ring
+
+
+def _cylinder_axes(shape) -> list[tuple[float, np.ndarray, np.ndarray]]:  # noqa: ANN001 - build123d shape
+    """(radius, unit axis, a point on the axis) of every cylindrical face."""
+    from OCP.BRepAdaptor import BRepAdaptor_Surface
+    from OCP.GeomAbs import GeomAbs_Cylinder
+
+    out = []
+    for f in shape.faces():
+        ad = BRepAdaptor_Surface(f.wrapped)
+        if ad.GetType() == GeomAbs_Cylinder:
+            ax = ad.Cylinder().Axis()
+            d, p = ax.Direction(), ax.Location()
+            out.append((ad.Cylinder().Radius(), np.array([d.X(), d.Y(), d.Z()]), np.array([p.X(), p.Y(), p.Z()])))
+    return out
+
+
+def _off_axis(p: np.ndarray, q: np.ndarray, d: np.ndarray) -> float:
+    """Distance of point ``q`` from the line through ``p`` along unit ``d``."""
+    v = q - p
+    return float(np.linalg.norm(v - (v @ d) * d))
+
+
+def test_eye_wall_goes_round_a_pin_bore_that_runs_across_it() -> None:
+    specs = _specs(FeatureKind.BOSS_EYE, n=8)
+    assert len(specs) >= 6
+    assert min(s.params["thickness"] / s.params["eye_r"] for s in specs) < 1.2  # thin lugs ...
+    assert max(s.params["thickness"] / s.params["eye_r"] for s in specs) > 1.5  # ... and knuckles
+    for spec in specs:
+        cyl = [c for c in _cylinder_axes(_above(spec.solid, 0.0)) if abs(c[1][2]) < 1e-6]  # axes along the surface
+        bore = min(cyl, key=lambda c: c[0])
+        outer = max(cyl, key=lambda c: c[0])
+        assert outer[0] > 1.4 * bore[0], spec.params
+        # the eye's outer wall is about the bore's own axis
+        assert abs(abs(outer[1] @ bore[1]) - 1) < 1e-6 and _off_axis(bore[2], outer[2], bore[1]) < 1e-6, spec.params
+        # ... and it is the top of the lug: the lug rises to the axis height plus the eye's radius
+        top = spec.solid.bounding_box().max.Z
+        assert top == pytest.approx(bore[2][2] + outer[0], abs=1e-3), spec.params
+        assert bore[2][2] - bore[0] > 1.0, spec.params  # the bore stays clear of the surface it stands on
+
+
+def test_lug_is_flat_topped_and_any_bore_runs_across_it() -> None:
+    specs = _specs(FeatureKind.OTHER_LUG, n=12)
+    bored = [s for s in specs if s.params["bore_r"] > 0]
+    assert len(bored) >= 3 and len(specs) - len(bored) >= 2
+    for spec in specs:
+        solid = _above(spec.solid, 0.0)
+        bb = solid.bounding_box()
+        top = max(solid.faces(), key=lambda f: f.center().Z)
+        assert top.geom_type == bd.GeomType.PLANE and top.normal_at().Z > 0.999, spec.params
+        assert top.center().Z == pytest.approx(bb.max.Z, abs=1e-3)
+        # no wall goes round anything: the only cylinders are the cross bore, along the surface, below the top
+        cyl = _cylinder_axes(solid)
+        assert len(cyl) == (1 if spec.params["bore_r"] > 0 else 0), spec.params
+        for r, d, p in cyl:
+            assert abs(d[2]) < 1e-6 and p[2] + r < bb.max.Z - 1.0, spec.params
+        # 1-3 x as long as it is thick: a lug, not a short rib
+        lx, ly = bb.max.X - bb.min.X, bb.max.Y - bb.min.Y
+        assert 0.9 < lx / ly < 3.0, spec.params
+
+
+def _walls(solid) -> list:  # noqa: ANN001
+    """Planar side faces (normal within 60 deg of horizontal) above the foot."""
+    return [f for f in _above(solid, 0.0).faces() if f.geom_type == bd.GeomType.PLANE and abs(f.normal_at().Z) < 0.5]
+
+
+def test_hexagonal_and_octagonal_prisms_are_bosses_and_fewer_sides_are_pads() -> None:
+    from ffc_cad.synth.others import build_other
+    from ffc_cad.synth.types import KIND_LABEL, Label
+
+    bosses = _specs(FeatureKind.BOSS_POLYGON, n=8)
+    pads = [s for s in (build_other(FeatureKind.OTHER_PRISM, np.random.default_rng(i), _site(FeatureKind.OTHER_PRISM))
+                        for i in range(8)) if s is not None]
+    assert len(bosses) >= 6 and len(pads) >= 6
+    assert KIND_LABEL[FeatureKind.BOSS_POLYGON] is Label.BOSS and KIND_LABEL[FeatureKind.OTHER_PRISM] is Label.OTHER
+    # counted on the solid: outer walls above the chamfer (a chamfer ring adds as many faces again)
+    for spec in bosses:
+        h = spec.solid.bounding_box().max.Z
+        section = spec.solid & (bd.Pos(0, 0, 0.5 * h) * bd.Box(1000, 1000, 0.05))
+        outer = max(section.faces(), key=lambda f: f.area).outer_wire()
+        assert len(outer.edges()) in (6, 8) and all(e.geom_type == bd.GeomType.LINE for e in outer.edges())
+    for spec in pads:
+        h = spec.solid.bounding_box().max.Z
+        section = spec.solid & (bd.Pos(0, 0, 0.5 * h) * bd.Box(1000, 1000, 0.05))
+        outer = max(section.faces(), key=lambda f: f.area).outer_wire()
+        assert len(outer.edges()) in (3, 4, 5)
+
+
+def test_some_cored_bosses_have_polygonal_sockets() -> None:
+    socketed = [s for s in _specs(FeatureKind.BOSS_CORED, n=16) if s.params["core_sides"]]
+    assert len(socketed) >= 2
+    for spec in socketed:
+        h = spec.params["height"]
+        # the core reaches down to at least 0.4 h: a section at 0.55 h cuts the socket below any top round
+        section = _above(spec.solid, 0.0) & (bd.Pos(0, 0, 0.55 * h) * bd.Box(1000, 1000, 0.05))
+        face = max(section.faces(), key=lambda f: f.area)
+        assert len(face.inner_wires()) == 1, spec.params
+        inner = face.inner_wires()[0]
+        assert len(inner.edges()) == spec.params["core_sides"], spec.params
+        assert all(e.geom_type == bd.GeomType.LINE for e in inner.edges())
+        # the socket's flats are core_r from the axis
+        flats = [abs(bd.Vector(e.center().X, e.center().Y, 0).length) for e in inner.edges()]
+        assert max(flats) == pytest.approx(spec.params["core_r"], rel=1e-3)
+        assert min(flats) == pytest.approx(spec.params["core_r"], rel=1e-3)

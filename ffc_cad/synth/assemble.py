@@ -37,14 +37,15 @@ KIND_WEIGHTS: dict[Label, dict[FeatureKind, float]] = {
     Label.BOSS: {FeatureKind.BOSS_ROUND: 0.17, FeatureKind.BOSS_ELLIPTIC: 0.05, FeatureKind.BOSS_OBROUND: 0.06,
                  FeatureKind.BOSS_STUBBY: 0.13, FeatureKind.BOSS_LUG: 0.1, FeatureKind.BOSS_GUSSETED: 0.1,
                  FeatureKind.BOSS_CORED: 0.09, FeatureKind.BOSS_PATTERN: 0.08, FeatureKind.BOSS_SLOT: 0.09,
-                 FeatureKind.BOSS_BORE: 0.05, FeatureKind.BOSS_WALL: 0.35},
+                 FeatureKind.BOSS_BORE: 0.05, FeatureKind.BOSS_WALL: 0.35, FeatureKind.BOSS_POLYGON: 0.06,
+                 FeatureKind.BOSS_EYE: 0.1},
     Label.RIB: {FeatureKind.RIB_STRAIGHT: 0.22, FeatureKind.RIB_ARC: 0.12, FeatureKind.RIB_SPLINE: 0.1,
                 FeatureKind.RIB_GUSSET: 0.25, FeatureKind.RIB_DRAFTED: 0.15, FeatureKind.RIB_CROSS: 0.08,
                 FeatureKind.RIB_TEE: 0.08, FeatureKind.RIB_NETWORK: 0.06, FeatureKind.RIB_RING: 0.08},
     Label.OTHER: {FeatureKind.OTHER_PAD: 0.14, FeatureKind.OTHER_DOME: 0.1, FeatureKind.OTHER_BUMP: 0.12,
-                  FeatureKind.OTHER_RIDGE: 0.09, FeatureKind.OTHER_FRUSTUM: 0.08, FeatureKind.OTHER_PRISM: 0.13,
+                  FeatureKind.OTHER_RIDGE: 0.09, FeatureKind.OTHER_FRUSTUM: 0.08, FeatureKind.OTHER_PRISM: 0.09,
                   FeatureKind.OTHER_RING: 0.08, FeatureKind.OTHER_STEPPED: 0.14, FeatureKind.OTHER_GLYPH: 0.12,
-                  FeatureKind.OTHER_BLOCK: 0.14},
+                  FeatureKind.OTHER_BLOCK: 0.14, FeatureKind.OTHER_LUG: 0.1},
 }
 
 

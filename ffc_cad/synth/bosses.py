@@ -1,4 +1,5 @@
-"""Boss builders: round, tapered, elliptical, obround, stubby and lug bosses, with or without holes."""
+"""Boss builders: round, tapered, elliptical, obround, stubby and lug bosses, with or without holes (blind
+holes are sometimes hexagonal or square sockets)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,8 @@ import math
 import build123d as bd
 import numpy as np
 
-from ffc_cad.synth.shapes import SiteInfo, chamfer_top, draft_ok, feature_size, kernel_safe, prism, top_edges, try_fillet
+from ffc_cad.synth.shapes import (SiteInfo, chamfer_top, draft_ok, feature_size, hole_tool, kernel_safe, prism, socket_sides,
+                                  top_edges, try_fillet)
 from ffc_cad.synth.types import FeatureKind, FeatureSpec
 
 __all__ = ["build_boss", "BOSS_KINDS"]
@@ -70,9 +72,11 @@ def build_boss(kind: FeatureKind, rng: np.random.Generator, site: SiteInfo) -> F
         if hole == "through" and not site.through_ok:
             hole = "blind"
     rh = b_top * float(rng.uniform(0.3, 0.65)) if hole != "none" else 0.0
-    if hole != "none" and (b_top - rh < 1.2 or rh < 1.0):
-        hole, rh = "none", 0.0
-    wall = b_top - rh if hole != "none" else b_top
+    sides = socket_sides(rng, 0.25) if hole == "blind" else 0
+    reach = rh / math.cos(math.pi / sides) if sides else rh  # a socket's corners reach further than its flats
+    if hole != "none" and (b_top - reach < 1.2 or rh < 1.0):
+        hole, rh, sides, reach = "none", 0.0, 0, 0.0
+    wall = b_top - reach if hole != "none" else b_top
     # top edge: fillet or chamfer
     top = str(rng.choice(["none", "fillet", "chamfer"], p=[0.3, 0.45, 0.25]))
     size = min(3.0, 0.3 * h, 0.45 * wall) * float(rng.uniform(0.3, 1.0))
@@ -86,10 +90,10 @@ def build_boss(kind: FeatureKind, rng: np.random.Generator, site: SiteInfo) -> F
     through = None
     if hole == "blind":
         depth = max(2.0, h * float(rng.uniform(0.3, 0.9)))
-        solid = solid - bd.Pos(0, 0, h - depth) * bd.Cylinder(rh, depth + 1.0, align=(bd.Align.CENTER,) * 2 + (bd.Align.MIN,))
+        solid = solid - hole_tool(rh, h, depth, sides, float(rng.uniform(0, 90)))
     elif hole == "through":
         length = h + site.thickness + 6.0 + rh * rh / 40.0
         through = bd.Pos(0, 0, h + 1.0 - length) * bd.Cylinder(rh, length, align=(bd.Align.CENTER,) * 2 + (bd.Align.MIN,))
-    params = {"a": a, "b": b, "height": h, "draft_deg": draft, "hole": hole, "hole_r": rh, "top": top,
+    params = {"a": a, "b": b, "height": h, "draft_deg": draft, "hole": hole, "hole_r": rh, "hole_sides": sides, "top": top,
               "top_size": used, "base_fillet": bf}
     return FeatureSpec(kind, solid, 0.0, a + grow + bf, bf, through, params)

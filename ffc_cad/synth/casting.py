@@ -1,7 +1,8 @@
 """Builders of features that castings and forgings have and the first generator lacked: screw bosses
 with gussets, hollow cored bosses, bosses carrying tapped-hole patterns, slot bosses, large bores,
-bosses standing against a wall (or in the corner of two), strongly drafted ribs, crossing, T-joined and
-networked ribs, stepped pads and raised lettering.
+bosses standing against a wall (or in the corner of two), hexagonal and octagonal bosses, eye lugs and
+hinge knuckles, strongly drafted ribs, crossing, T-joined and networked ribs, stepped pads, raised
+lettering and square lugs.
 
 Every builder works in the feature's local frame (foot at z = 0, buried to z = -embed) like
 :mod:`ffc_cad.synth.bosses`, so placement, fusing, labelling and the geometric label check are shared.
@@ -14,16 +15,18 @@ import math
 import build123d as bd
 import numpy as np
 
-from ffc_cad.synth.shapes import SiteInfo, draft_ok, feature_size, kernel_safe, prism, top_edges, try_fillet
+from ffc_cad.synth.others import polygonal_prism
+from ffc_cad.synth.shapes import (SiteInfo, draft_ok, feature_size, hole_tool, kernel_safe, prism, socket_sides, top_edges,
+                                  try_chamfer, try_fillet)
 from ffc_cad.synth.types import FeatureKind, FeatureSpec
 
 __all__ = ["CASTING_BOSS_KINDS", "CASTING_RIB_KINDS", "CASTING_OTHER_KINDS", "build_casting", "build_wall_boss"]
 
 CASTING_BOSS_KINDS = (FeatureKind.BOSS_GUSSETED, FeatureKind.BOSS_CORED, FeatureKind.BOSS_PATTERN,
-                      FeatureKind.BOSS_SLOT, FeatureKind.BOSS_BORE)
+                      FeatureKind.BOSS_SLOT, FeatureKind.BOSS_BORE, FeatureKind.BOSS_POLYGON, FeatureKind.BOSS_EYE)
 CASTING_RIB_KINDS = (FeatureKind.RIB_DRAFTED, FeatureKind.RIB_CROSS, FeatureKind.RIB_TEE, FeatureKind.RIB_NETWORK,
                      FeatureKind.RIB_RING)
-CASTING_OTHER_KINDS = (FeatureKind.OTHER_STEPPED, FeatureKind.OTHER_GLYPH, FeatureKind.OTHER_BLOCK)
+CASTING_OTHER_KINDS = (FeatureKind.OTHER_STEPPED, FeatureKind.OTHER_GLYPH, FeatureKind.OTHER_BLOCK, FeatureKind.OTHER_LUG)
 
 _UP = (bd.Align.CENTER, bd.Align.CENTER, bd.Align.MIN)
 
@@ -34,7 +37,7 @@ def _base_fillet(rng: np.random.Generator, p_none: float, hi: float) -> float:
 
 def _hole_tool(r: float, z_top: float, depth: float) -> bd.Part:
     """A drill of radius ``r`` from ``z_top`` down by ``depth`` (1 mm proud of the top)."""
-    return bd.Pos(0, 0, z_top - depth) * bd.Cylinder(r, depth + 1.0, align=_UP)
+    return hole_tool(r, z_top, depth)
 
 
 def _through_tool(r: float, h: float, site: SiteInfo) -> bd.Part:
@@ -96,18 +99,20 @@ def _cored(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     grow = site.embed * math.tan(math.radians(draft))
     solid = prism(bd.Sketch() + bd.Circle(a + grow), -site.embed, h + site.embed, draft)
     r_top = a - h * math.tan(math.radians(draft))
-    rc = min(a * ratio, r_top - 1.2)
+    core = "through" if site.through_ok and rng.random() < 0.4 else "blind"
+    sides = socket_sides(rng, 0.3) if core == "blind" else 0
+    corner = 1.0 / math.cos(math.pi / sides) if sides else 1.0  # a socket's corners reach further than its flats
+    rc = min(a * ratio, (r_top - 1.2) / corner)
     if rc < 1.5:
         return None
     through = None
-    core = "through" if site.through_ok and rng.random() < 0.4 else "blind"
     if core == "blind":
-        solid = solid - _hole_tool(rc, h, h * float(rng.uniform(0.6, 0.95)))
+        solid = solid - hole_tool(rc, h, h * float(rng.uniform(0.6, 0.95)), sides, float(rng.uniform(0, 90)))
     else:
         through = _through_tool(rc, h, site)
-    solid, used = _round_top(rng, solid, h, r_top - rc)
+    solid, used = _round_top(rng, solid, h, r_top - rc * corner)
     params = {"a": a, "height": h, "draft_deg": draft, "core_r": rc, "core_ratio": rc / a, "core": core,
-              "top_fillet": used, "base_fillet": bf}
+              "core_sides": sides, "top_fillet": used, "base_fillet": bf}
     return FeatureSpec(FeatureKind.BOSS_CORED, solid, 0.0, a + grow + bf, bf, through, params)
 
 
@@ -409,6 +414,93 @@ def _block(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     return FeatureSpec(FeatureKind.OTHER_BLOCK, solid, half, radius, bf, None, params)
 
 
+def _tangent_point(px: float, pz: float, zc: float, r: float) -> tuple[float, float]:
+    """Where the line from (px, pz), outside the circle of radius ``r`` about (0, zc), touches it on the
+    side away from the axis (the outer flank of an eye lug)."""
+    vx, vz = px, pz - zc
+    d = math.hypot(vx, vz)
+    alpha = math.acos(min(1.0, r / d))
+    base = math.atan2(vz, vx)
+    cands = [(r * math.cos(base + s * alpha), zc + r * math.sin(base + s * alpha)) for s in (1.0, -1.0)]
+    return max(cands, key=lambda q: abs(q[0]))
+
+
+def _lug_web(b_foot: float, top_pts: list[tuple[float, float]], t: float, embed: float) -> bd.Part:
+    """A web in the local XZ plane, ``t`` thick along y: from the buried foot (half-width ``b_foot``) up
+    to the polygon ``top_pts`` (x, z), listed from +x to -x."""
+    pts = [(-b_foot, -embed), (b_foot, -embed), (b_foot, 0.0)] + top_pts + [(-b_foot, 0.0)]
+    return bd.extrude(bd.Plane.XZ * bd.Polygon(*pts, align=None), t / 2, both=True)
+
+
+def _cross_bore(r: float, zc: float, t: float) -> bd.Part:
+    """A pin bore of radius ``r`` along y at height ``zc``, through a web ``t`` thick."""
+    return bd.Pos(0, 0, zc) * bd.Rot(90, 0, 0) * bd.Cylinder(r, t + 4.0)
+
+
+def _eye(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    """An eye lug or hinge knuckle: a round end of radius R about a pin bore that runs across the lug,
+    parallel to the surface, on a web whose flanks run tangent from the foot to the eye; from thin lugs
+    (0.6 R thick) to knuckles (2.5 R). The wall goes round the bore's own axis, so the meshing rule's
+    rings fit it: a boss (the real development set's bored-protrusion rule)."""
+    bf = _base_fillet(rng, 0.4, 2.5)
+    big = feature_size(rng, 3.0, min(28.0, 0.8 * site.space))
+    t = big * float(rng.uniform(0.6, 2.5))
+    b_foot = big * float(rng.uniform(1.0, 1.5))
+    radius = math.hypot(b_foot, t / 2) + bf + 0.3
+    if radius > site.space:
+        return None
+    rb = big * float(rng.uniform(0.35, 0.65))
+    # the bore stays clear of the surface, and a low (knuckle) eye stays within the buried depth
+    zc = max(big * float(rng.uniform(0.6, 2.5)), rb + 1.5, big - 0.8 * site.embed)
+    tr = _tangent_point(b_foot, 0.0, zc, big)
+    solid = _lug_web(b_foot, [tr, (-tr[0], tr[1])], t, site.embed)
+    solid = solid + bd.Pos(0, 0, zc) * bd.Rot(90, 0, 0) * bd.Cylinder(big, t)
+    solid = solid - _cross_bore(rb, zc, t)
+    used = 0.0
+    if rng.random() < 0.4:  # round the eye's rims (the edges round the flat sides)
+        rims = [e for e in solid.edges() if e.center().Z > zc - 0.2 * big and abs(abs(e.center().Y) - t / 2) < 1e-3
+                and e.length > 0.5 * big]
+        solid, used = try_fillet(solid, rims, min(2.0, 0.2 * t, 0.3 * (big - rb)) * float(rng.uniform(0.4, 1.0)))
+    params = {"eye_r": big, "pin_r": rb, "pin_height": zc, "thickness": t, "foot_half_width": b_foot,
+              "rim_fillet": used, "base_fillet": bf}
+    return FeatureSpec(FeatureKind.BOSS_EYE, solid, 0.0, radius, bf, None, params)
+
+
+def _lug(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    """A square lug: a flat-topped web standing out of the surface, its flanks drafted 0-8 deg, with a
+    cross bore (60 %) or without; no wall goes round the bore, so it is a pad, not a boss (stop lugs,
+    square hinge lugs)."""
+    bf = _base_fillet(rng, 0.4, 2.5)
+    b_foot = feature_size(rng, 3.0, min(30.0, 0.8 * site.space))
+    t = b_foot * float(rng.uniform(0.7, 1.8))  # 2-3 x as long as thick at most: thinner, it is a short rib
+    radius = math.hypot(b_foot, t / 2) + bf + 0.3
+    if radius > site.space:
+        return None
+    h = float(np.clip(2 * b_foot * rng.uniform(0.4, 1.3), 3.0, 70.0))
+    draft = 0.0 if rng.random() < 0.4 else float(rng.uniform(0.5, 8.0))
+    draft = draft_ok(2 * b_foot, h, draft, 1.0 * b_foot)
+    b_top = b_foot - h * math.tan(math.radians(draft))
+    solid = _lug_web(b_foot, [(b_top, h), (-b_top, h)], t, site.embed)
+    rb = min(b_top, h / 2) * float(rng.uniform(0.3, 0.55))
+    bored = rng.random() < 0.6 and rb >= 1.0 and min(b_top, h / 2) - rb >= 1.2
+    zc = 0.0
+    if bored:
+        zc = float(rng.uniform(rb + 1.2, h - rb - 1.2)) if h - 2 * rb > 2.4 else h / 2
+        solid = solid - _cross_bore(rb, zc, t)
+    used = 0.0
+    if rng.random() < 0.4:  # break the top's edges, never so much that the top turns round
+        solid, used = try_chamfer(solid, top_edges(solid, 0.9, h - 1e-3), min(1.5, 0.15 * t, 0.15 * b_top))
+    params = {"foot_half_width": b_foot, "top_half_width": b_top, "height": h, "thickness": t, "draft_deg": draft,
+              "bore_r": rb if bored else 0.0, "bore_height": zc, "top_chamfer": used, "base_fillet": bf}
+    return FeatureSpec(FeatureKind.OTHER_LUG, solid, 0.0, radius, bf, None, params)
+
+
+def _polygon_boss(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    """A hexagonal or octagonal boss (a nut or bolt-head seat), holed most of the time: its wall goes round
+    one axis, close enough to a circle (flats at 0.87 or 0.92 of the corners) for the boss rule's rings."""
+    return polygonal_prism(FeatureKind.BOSS_POLYGON, (6, 6, 8), 0.7, rng, site)
+
+
 #: block letters and simple logos drawn as strokes on a unit grid (x, y in [0, 1])
 _GLYPHS: dict[str, list[tuple[tuple[float, float], tuple[float, float]]]] = {
     "E": [((0, 0), (0, 1)), ((0, 1), (0.8, 1)), ((0, 0.5), (0.6, 0.5)), ((0, 0), (0.8, 0))],
@@ -512,4 +604,7 @@ _BUILDERS = {
     FeatureKind.OTHER_STEPPED: _stepped,
     FeatureKind.OTHER_GLYPH: _glyph,
     FeatureKind.OTHER_BLOCK: _block,
+    FeatureKind.BOSS_POLYGON: _polygon_boss,
+    FeatureKind.BOSS_EYE: _eye,
+    FeatureKind.OTHER_LUG: _lug,
 }

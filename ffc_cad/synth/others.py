@@ -1,5 +1,5 @@
 """Builders of the "other" class: pads, domes, free-form B-spline bumps, wide ridges, frustums,
-polygonal boss look-alikes and low ring flanges."""
+square, triangular and pentagonal prisms and low ring flanges."""
 
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ from ffc_cad.synth.shapes import (
 )
 from ffc_cad.synth.types import FeatureKind, FeatureSpec
 
-__all__ = ["build_other", "OTHER_KINDS"]
+__all__ = ["build_other", "polygonal_prism", "OTHER_KINDS"]
 
 OTHER_KINDS = (FeatureKind.OTHER_PAD, FeatureKind.OTHER_DOME, FeatureKind.OTHER_BUMP, FeatureKind.OTHER_RIDGE,
                FeatureKind.OTHER_FRUSTUM, FeatureKind.OTHER_PRISM, FeatureKind.OTHER_RING)
@@ -159,12 +159,16 @@ def _frustum(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
                        {"radius": r, "top_radius": r_top, "height": h, "side_deg": math.degrees(alpha), "base_fillet": bf})
 
 
-def _prism(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+def polygonal_prism(kind: FeatureKind, sides_choice: tuple[int, ...], p_hole: float, rng: np.random.Generator,
+                    site: SiteInfo) -> FeatureSpec | None:
+    """A regular polygonal prism (``sides_choice`` sides), drafted 0-5 deg, maybe holed (blind or through,
+    with probability ``p_hole``) and chamfered; ``kind`` says which label it carries (square and
+    pentagonal prisms are pads, hexagonal and octagonal ones bosses: see :data:`FeatureKind.BOSS_POLYGON`)."""
     bf = 0.0 if rng.random() < 0.4 else float(rng.uniform(0.5, 3.0))
     r = feature_size(rng, 4.0, min(40.0, site.space - bf - 1.0))
     if r > site.space - bf - 1.0:
         return None
-    sides = int(rng.choice([3, 4, 4, 5, 6, 6, 8]))
+    sides = int(rng.choice(sides_choice))
     h = float(np.clip(2 * r * rng.uniform(0.3, 1.6), 3.0, 70.0))
     draft = 0.0 if rng.random() < 0.4 else float(rng.uniform(0.5, 5.0))
     draft = draft_ok(r, h, draft, 0.6 * r)
@@ -173,7 +177,7 @@ def _prism(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     hole = "none"
     through = None
     ri = r * math.cos(math.pi / sides) - h * math.tan(math.radians(draft))
-    if rng.random() < 0.5 and ri > 3.0:
+    if rng.random() < p_hole and ri > 3.0:
         rh = ri * float(rng.uniform(0.3, 0.6))
         if rng.random() < 0.5 or not site.through_ok:
             hole = "blind"
@@ -186,8 +190,12 @@ def _prism(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     if rng.random() < 0.4:
         solid, _ = chamfer_top(solid, h, min(2.0, 0.2 * ri + 0.2)) if hole != "blind" else try_chamfer(
             solid, top_edges(solid, 0.9, h - 1e-3), min(2.0, 0.2 * ri + 0.2))
-    return FeatureSpec(FeatureKind.OTHER_PRISM, solid, 0.0, r + grow + bf, bf, through,
+    return FeatureSpec(kind, solid, 0.0, r + grow + bf, bf, through,
                        {"radius": r, "sides": sides, "height": h, "draft_deg": draft, "hole": hole, "base_fillet": bf})
+
+
+def _prism(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
+    return polygonal_prism(FeatureKind.OTHER_PRISM, (3, 4, 4, 5), 0.5, rng, site)
 
 
 def _ring(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:

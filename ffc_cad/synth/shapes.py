@@ -10,7 +10,8 @@ from typing import Any, Callable, TypeVar
 import build123d as bd
 import numpy as np
 
-__all__ = ["kernel_safe", "SiteInfo", "prism", "loguniform", "feature_size", "try_fillet", "try_chamfer", "chamfer_top", "top_edges", "cut_slope", "draft_ok"]
+__all__ = ["kernel_safe", "SiteInfo", "prism", "loguniform", "feature_size", "try_fillet", "try_chamfer", "chamfer_top", "top_edges", "cut_slope", "draft_ok",
+           "hole_tool", "socket_sides"]
 
 
 @dataclass(frozen=True)
@@ -177,3 +178,21 @@ def cut_slope(solid: bd.Part, x0: float, z0: float, x1: float, z1: float) -> bd.
         2000, 2000, 2000, align=(bd.Align.CENTER, bd.Align.CENTER, bd.Align.MIN)
     )
     return solid - big
+
+
+def hole_tool(r: float, z_top: float, depth: float, sides: int = 0, turn_deg: float = 0.0) -> bd.Part:
+    """A tool for a blind hole from ``z_top`` down by ``depth`` (1 mm proud of the top): a drill of
+    radius ``r`` (``sides`` 0), or a polygonal socket (hexagonal nut trap, square socket) whose flats are
+    ``r`` from the axis, turned by ``turn_deg`` about it."""
+    if sides == 0:
+        return bd.Pos(0, 0, z_top - depth) * bd.Cylinder(r, depth + 1.0, align=(bd.Align.CENTER,) * 2 + (bd.Align.MIN,))
+    poly = bd.Rot(0, 0, turn_deg) * bd.RegularPolygon(r / math.cos(math.pi / sides), sides)
+    return bd.Pos(0, 0, z_top - depth) * bd.extrude(poly, depth + 1.0)
+
+
+def socket_sides(rng: np.random.Generator, p_polygonal: float) -> int:
+    """0 (a round hole) or, with probability ``p_polygonal``, 6 or 4: castings and mouldings core hexagonal
+    nut traps and square sockets into bosses as often as they drill them."""
+    if rng.random() >= p_polygonal:
+        return 0
+    return int(rng.choice([6, 6, 4]))

@@ -56,6 +56,8 @@ class FeatureKind(str, Enum):
     BOSS_SLOT = "boss-slot"  #: elongated obround, 1.8-4 x as long as wide, slot or two holes
     BOSS_BORE = "boss-bore"  #: round a large bore (50-150 mm)
     BOSS_WALL = "boss-wall"  #: standing against a wall, or in the corner of two
+    BOSS_POLYGON = "boss-polygon"  #: hexagonal or octagonal boss (nut seats), maybe holed
+    BOSS_EYE = "boss-eye"  #: eye lug or hinge knuckle: a round end about a pin bore that runs across it
     RIB_STRAIGHT = "rib-straight"
     RIB_ARC = "rib-arc"
     RIB_SPLINE = "rib-spline"
@@ -70,11 +72,12 @@ class FeatureKind(str, Enum):
     OTHER_BUMP = "other-bump"  #: free-form B-spline top
     OTHER_RIDGE = "other-ridge"  #: wide, low, round-topped ridge
     OTHER_FRUSTUM = "other-frustum"  #: steep cone frustum
-    OTHER_PRISM = "other-prism"  #: polygonal boss look-alike (square, hexagon...), maybe holed
+    OTHER_PRISM = "other-prism"  #: triangular, square or pentagonal prism (a pad), maybe holed
     OTHER_RING = "other-ring"  #: low annular flange
     OTHER_STEPPED = "other-stepped"  #: 2-3 low stacked steps
     OTHER_GLYPH = "other-glyph"  #: raised block letter or logo
     OTHER_BLOCK = "other-block"  #: mounting block with drilled holes, or a clevis block (U-slot, cross bore)
+    OTHER_LUG = "other-lug"  #: flat-topped lug standing out of a face, with or without a cross bore
 
 
 KIND_LABEL: dict[FeatureKind, Label] = {
