@@ -169,8 +169,8 @@ class Params:
     learning_rate: float = 0.2
     # fitted by likelihood to this recipe's out-of-fold probabilities on the training set, folds grouped by
     # feature kind (the same command): on kinds of feature it never saw the booster is over-confident
-    # (ECE 0.192 untempered, 0.012 tempered with the other folds' T); grouped by part it would be 2.57
-    vote_temperature: float = 4.85
+    # (ECE 0.165 untempered, 0.013 tempered with the other folds' T); grouped by part it would be 2.74
+    vote_temperature: float = 4.29
 
     def __post_init__(self) -> None:
         # enums given by value ("air") become members; anything else is refused with one line
