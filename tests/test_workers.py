@@ -222,7 +222,9 @@ def test_real_gmsh_loop_is_killed_and_brepmesh_takes_over(tmp_path: Path) -> Non
     mesh = out.value.mesh
     p = mesh.vertices[mesh.triangles]
     area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
-    assert area == pytest.approx(534.58, rel=0.02)
+    # the whole face, not a fragment: the remeshed area came out 2.9 % short once (519.2, in a full
+    # fresh-clone CI run) and within 2 % in every run of the test alone, idle or loaded
+    assert area == pytest.approx(534.58, rel=0.05)
     assert 0.35 < mesh.edge_stats()["mean"] < 0.65
     assert len(out.value.descriptor.keypoints) >= 10
     assert len(seen) >= 2  # the worker killed with gmsh inside, and its successor

@@ -20,8 +20,10 @@ from enum import Enum
 from pathlib import Path
 
 import numpy as np
+from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve
 from OCP.GCPnts import GCPnts_UniformAbscissa
+from OCP.TopExp import TopExp
 from ffc_cad.cad.occt import as_edge
 from scipy.spatial import cKDTree
 
@@ -194,9 +196,18 @@ def _edge_polyline(edge, length: float) -> tuple[np.ndarray, float]:  # noqa: AN
     return pts, length / max(len(pts) - 1, 1)
 
 
+def _geometric_tolerance(edge) -> float:  # noqa: ANN001 - TopoDS_Edge
+    """The largest OCCT tolerance of the edge and its two vertices (mm)."""
+    return max([BRep_Tool.Tolerance_s(edge)] + [BRep_Tool.Tolerance_s(v) for v in
+                                                (TopExp.FirstVertex_s(edge), TopExp.LastVertex_s(edge)) if not v.IsNull()])
+
+
 def _measure_edge(t: EdgeTarget, emap, pts: np.ndarray, tree: cKDTree) -> RuleMeasure:  # noqa: ANN001
-    poly, h = _edge_polyline(as_edge(emap.FindKey(t.edge)), t.length)
-    tol = max(0.75 * h, 1e-6)
+    edge = as_edge(emap.FindKey(t.edge))
+    poly, h = _edge_polyline(edge, t.length)
+    # a node within the B-rep's own tolerance of the edge is on it: gmsh puts the one node of a sliver edge
+    # anywhere inside its vertices' tolerance spheres (tens of micrometres off, after a boolean)
+    tol = max(0.75 * h, 1e-6, _geometric_tolerance(edge))
     lo, hi = poly.min(axis=0) - tol, poly.max(axis=0) + tol
     centre = 0.5 * (lo + hi)
     idx = np.asarray(tree.query_ball_point(centre, 0.5 * float(np.linalg.norm(hi - lo)) + tol), dtype=np.int64)
