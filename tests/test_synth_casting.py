@@ -441,3 +441,135 @@ def test_some_cored_bosses_have_polygonal_sockets() -> None:
         flats = [abs(bd.Vector(e.center().X, e.center().Y, 0).length) for e in inner.edges()]
         assert max(flats) == pytest.approx(spec.params["core_r"], rel=1e-3)
         assert min(flats) == pytest.approx(spec.params["core_r"], rel=1e-3)
+
+
+def _vertical_cylinders(solid) -> list[tuple[float, np.ndarray]]:  # noqa: ANN001 - build123d shape
+    """(radius, axis point (x, y)) of every cylindrical face whose axis is vertical."""
+    return [(r, p[:2]) for r, d, p in _cylinder_axes(solid) if abs(abs(d[2]) - 1) < 1e-9]
+
+
+@pytest.mark.parametrize("mirror", [False, True])
+def test_corner_post_is_a_square_post_with_one_rounded_edge_and_a_pilot_hole(mirror: bool) -> None:
+    from ffc_cad.synth.casting import build_corner_post
+
+    seen = 0
+    for seed in range(8):
+        spec = build_corner_post(np.random.default_rng(seed), SiteInfo(12.0, 2.0, 3.0, False), 40.0, 3.0, mirror)
+        if spec is None:
+            continue
+        seen += 1
+        p = spec.params
+        sy = -1.0 if mirror else 1.0
+        bb = spec.solid.bounding_box()
+        # it fills the corner: from inside both walls (sunk by less than their thickness) to its side
+        assert bb.min.X == pytest.approx(-p["sunk"]) and 0 < p["sunk"] < 3.0
+        assert (bb.max.Y if mirror else -bb.min.Y) == pytest.approx(p["sunk"])
+        assert bb.max.X == pytest.approx(p["side"]) and (-bb.min.Y if mirror else bb.max.Y) == pytest.approx(p["side"])
+        assert bb.max.Z == pytest.approx(p["height"]) and p["height"] <= 39.0
+        cyl = _vertical_cylinders(spec.solid)
+        hole = [c for c in cyl if c[0] == pytest.approx(p["hole_r"])]
+        edge = [c for c in cyl if c[0] == pytest.approx(p["edge_r"])]
+        assert len(hole) == 1 and len(edge) == 1 and len(cyl) == 2, (cyl, p)
+        # the rounded edge is the free one, the far corner from the walls
+        c = p["side"] - p["edge_r"]
+        assert np.allclose(edge[0][1], [c, sy * c], atol=1e-6), (edge, p)
+        # the pilot hole is blind, inside the post, down the round's axis when the round is large
+        assert np.allclose(hole[0][1], [p["hole_at"], sy * p["hole_at"]], atol=1e-6)
+        if p["edge_r"] >= p["side"] / 2:
+            assert np.allclose(hole[0][1], edge[0][1], atol=1e-6)
+        assert p["hole_depth"] < p["height"] and spec.solid.is_valid
+        top = [f for f in spec.solid.faces() if abs(f.center().Z - p["height"]) < 1e-6 and f.geom_type == bd.GeomType.PLANE]
+        assert len(top) == 1 and top[0].area < p["side"] ** 2 + 4 * p["side"] * p["sunk"]
+    assert seen >= 5
+
+
+def test_corner_posts_stand_in_housing_corners_and_labels_pass(tmp_path: Path) -> None:
+    """In a generated housing the post's solid reaches into both walls of its corner, stays inside the
+    box and lower than its walls, and the written part passes the label check."""
+    from ffc_cad.synth.assemble import _Layout
+    from ffc_cad.synth.bases import make_base
+    from ffc_cad.synth.wallboss import place_corner_post
+
+    placed = 0
+    for seed in range(6):
+        rng = np.random.default_rng(seed)
+        base = make_base(Family.HOUSING, rng)
+        layout = _Layout(base, rng)
+        floor = next(s for s in base.surfaces if s.name == "floor")
+        for foot in (w for w in base.walls if len(w.normals) == 2):
+            if not place_corner_post(layout, floor, foot, 0.55 * floor.thickness):
+                continue
+            placed += 1
+            f = layout.placed[-1]
+            p = base.params
+            ix, iy = p["length"] / 2 - p["wall"], p["width"] / 2 - p["wall"]
+            bb = f.solid.bounding_box()
+            sx, sy = np.sign(foot.p[0]), np.sign(foot.p[1])
+            # into both walls, never through them
+            reach_x = bb.max.X - ix if sx > 0 else -ix - bb.min.X
+            reach_y = bb.max.Y - iy if sy > 0 else -iy - bb.min.Y
+            assert 0 < reach_x < p["wall"] and 0 < reach_y < p["wall"], (reach_x, reach_y, p)
+            assert bb.max.Z < p["height"]
+            assert (base.solid & f.solid).volume > 0
+    assert placed >= 4
+    out = tmp_path / "set"
+    summary = generate_dataset(out, 1, 16, families=["housing"], isolate=False)
+    import json
+
+    man = json.loads((out / "manifest.json").read_text())
+    rec = man["records"][0]
+    assert "boss-post" in rec["kinds"].values(), rec["kinds"]
+    built = ds.make_part(rec["family"], 16, 0, rec["requested"], rec["attempt"])
+    assert check_labels(out / rec["step"], out / rec["features"], feature_envelopes(built)) == []
+    assert summary is not None
+
+
+def test_hub_eye_is_a_ring_about_the_hub_bore_proud_of_the_arm(tmp_path: Path) -> None:
+    """The eye ring is coaxial with its hub and with the bore through it; a ring wider than the hub stands
+    proud of both faces of the arm and swallows the hub's own wall, a narrower one sits on the top face."""
+    from ffc_cad.synth.assemble import _Layout
+    from ffc_cad.synth.bases import make_base
+    from ffc_cad.synth.wallboss import place_hub_eye
+
+    kinds = set()
+    for seed in range(10):
+        rng = np.random.default_rng(seed)
+        base = make_base(Family.LEVER, rng)
+        layout = _Layout(base, rng)
+        top = base.surfaces[0]
+        if not place_hub_eye(layout, top, 0.55 * top.thickness):
+            continue
+        f = layout.placed[-1]
+        p = f.spec.params
+        hub = min(base.hubs, key=lambda h: math.dist(h.centre, f.capsules["top"].p))
+        assert hub.radius == p["hub_r"] and hub.centre == f.capsules["top"].p
+        axis = np.array(hub.centre)
+        cyl = _vertical_cylinders(f.solid)
+        assert any(r == pytest.approx(p["eye_r"]) and np.allclose(c, axis, atol=1e-6) for r, c in cyl), (cyl, p)
+        bore = _vertical_cylinders(f.hole)
+        assert any(r == pytest.approx(p["bore_r"]) and np.allclose(c, axis, atol=1e-6) for r, c in bore)
+        bb = f.solid.bounding_box()
+        assert bb.max.Z == pytest.approx(p["proud_top"]) and p["proud_top"] >= 1.0
+        fused = base.solid + f.solid
+        hub_wall = [c for c in _vertical_cylinders(fused) if c[0] == pytest.approx(hub.radius)
+                    and np.allclose(c[1], axis, atol=1e-6)]
+        if p["wide"]:
+            assert p["eye_r"] > 1.05 * hub.radius
+            assert bb.min.Z == pytest.approx(-hub.thickness - p["proud_bottom"]) and p["proud_bottom"] >= 1.0
+            assert not hub_wall  # the arm runs into the ring's wall
+        else:
+            assert p["eye_r"] < 0.95 * hub.radius and bb.min.Z > -hub.thickness
+            assert hub_wall
+        hb = f.hole.bounding_box()
+        assert hb.min.Z < -hub.thickness and hb.max.Z > p["proud_top"]  # the bore runs through
+        kinds.add(p["wide"])
+    assert kinds == {True, False}
+    out = tmp_path / "set"
+    generate_dataset(out, 1, 2, families=["lever"], isolate=False)
+    import json
+
+    rec = json.loads((out / "manifest.json").read_text())["records"][0]
+    assert "boss-hub" in rec["kinds"].values(), rec["kinds"]
+    built = ds.make_part(rec["family"], 2, 0, rec["requested"], rec["attempt"])
+    assert any(f.spec.kind is FeatureKind.BOSS_HUB and f.spec.params["wide"] for f in built.features)
+    assert check_labels(out / rec["step"], out / rec["features"], feature_envelopes(built)) == []

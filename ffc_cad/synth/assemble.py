@@ -19,7 +19,7 @@ from ffc_cad.synth.others import build_other
 from ffc_cad.synth.ribs import build_gusset, build_rib
 from ffc_cad.synth.shapes import SiteInfo, loguniform
 from ffc_cad.synth.types import Capsule, Family, FeatureKind, FeatureSpec, Label
-from ffc_cad.synth.wallboss import place_boss_on_rib, place_rib_to_boss, place_wall_boss
+from ffc_cad.synth.wallboss import place_boss_on_rib, place_hub_eye, place_rib_to_boss, place_wall_boss
 
 __all__ = ["PlacedFeature", "BuiltPart", "build_part", "KIND_WEIGHTS"]
 
@@ -32,13 +32,14 @@ P_SCALED = 0.5
 SCALE_RANGE = (1.25, 3.5)
 MARGIN = 2.5  #: minimum clearance to the edge of a surface, mm
 
-#: relative frequency of each kind within its label (lugs and gussets only where possible)
+#: relative frequency of each kind within its label (lugs, gussets, bosses against walls and eye rings on
+#: hubs only where the base has such a place; half the bosses drawn for a corner of two walls are posts)
 KIND_WEIGHTS: dict[Label, dict[FeatureKind, float]] = {
     Label.BOSS: {FeatureKind.BOSS_ROUND: 0.17, FeatureKind.BOSS_ELLIPTIC: 0.05, FeatureKind.BOSS_OBROUND: 0.06,
                  FeatureKind.BOSS_STUBBY: 0.13, FeatureKind.BOSS_LUG: 0.1, FeatureKind.BOSS_GUSSETED: 0.1,
                  FeatureKind.BOSS_CORED: 0.09, FeatureKind.BOSS_PATTERN: 0.08, FeatureKind.BOSS_SLOT: 0.09,
-                 FeatureKind.BOSS_BORE: 0.05, FeatureKind.BOSS_WALL: 0.35, FeatureKind.BOSS_POLYGON: 0.06,
-                 FeatureKind.BOSS_EYE: 0.1},
+                 FeatureKind.BOSS_BORE: 0.05, FeatureKind.BOSS_WALL: 1.5, FeatureKind.BOSS_POLYGON: 0.06,
+                 FeatureKind.BOSS_EYE: 0.1, FeatureKind.BOSS_HUB: 0.4},
     Label.RIB: {FeatureKind.RIB_STRAIGHT: 0.22, FeatureKind.RIB_ARC: 0.12, FeatureKind.RIB_SPLINE: 0.1,
                 FeatureKind.RIB_GUSSET: 0.25, FeatureKind.RIB_DRAFTED: 0.15, FeatureKind.RIB_CROSS: 0.08,
                 FeatureKind.RIB_TEE: 0.08, FeatureKind.RIB_NETWORK: 0.06, FeatureKind.RIB_RING: 0.08},
@@ -104,6 +105,8 @@ def _kinds(label: Label, surface: Surface, base: Base) -> tuple[list[FeatureKind
         w.pop(FeatureKind.RIB_GUSSET, None)
     if not any(f.surface == surface.name for f in base.walls):
         w.pop(FeatureKind.BOSS_WALL, None)
+    if not any(h.surface == surface.name for h in base.hubs):
+        w.pop(FeatureKind.BOSS_HUB, None)
     if surface.curvature_radius is not None:
         w.pop(FeatureKind.OTHER_RIDGE, None)
     kinds = list(w)
@@ -177,6 +180,10 @@ class _Layout:
                 continue
             if kind is FeatureKind.BOSS_WALL:
                 if place_wall_boss(self, surface, _embed(surface)):
+                    return True
+                continue
+            if kind is FeatureKind.BOSS_HUB:
+                if place_hub_eye(self, surface, _embed(surface)):
                     return True
                 continue
             # best of a few candidate sites most of the time (roomier sites, larger features), else random

@@ -14,7 +14,7 @@ from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt
 
 from ffc_cad.synth.types import Family
 
-__all__ = ["Surface", "Base", "Frame", "WallFoot", "make_base"]
+__all__ = ["Surface", "Base", "Frame", "WallFoot", "Hub", "make_base", "MOULDED_SHARE"]
 
 Vec = np.ndarray
 
@@ -129,6 +129,23 @@ class WallFoot:
     walls: tuple[tuple[str, Callable[[float, float], float]] | None, ...] = ()
 
 
+@dataclass(frozen=True)
+class Hub:
+    """A round hub at an arm's end, where an eye ring may go (``boss-hub``).
+
+    Attributes:
+        surface: the surface the hub's top lies in.
+        centre: the hub's axis in that surface's (u, v) domain.
+        radius: the hub's radius.
+        thickness: the arm's thickness there (from the surface down to the opposite face).
+    """
+
+    surface: str
+    centre: tuple[float, float]
+    radius: float
+    thickness: float
+
+
 @dataclass
 class Base:
     """A base body and where features may go on it."""
@@ -139,6 +156,10 @@ class Base:
     corner: Corner | None = None
     params: dict[str, float] = field(default_factory=dict)
     walls: list[WallFoot] = field(default_factory=list)
+    hubs: list[Hub] = field(default_factory=list)
+
+
+MOULDED_SHARE = 1 / 3  #: share of housings that are thin moulded boxes
 
 
 def _rect(u0: float, u1: float, v0: float, v1: float) -> np.ndarray:
@@ -265,17 +286,27 @@ def _lever(rng: np.random.Generator) -> Base:
     poly = np.array(pts) * 0.995
     lugs = [(quad[0], quad[1]), (quad[2], quad[3])]
     top = Surface("top", poly, _planar(lambda u, v: (u, v, 0.0), (1, 0, 0), (0, 0, 1)), t, lug_edges=lugs)
-    return Base(Family.LEVER, solid, [top], params={"hub1_r": r1, "hub2_r": r2, "distance": d, "thickness": t})
+    hubs = [Hub("top", (0.0, 0.0), r1, t), Hub("top", (d, 0.0), r2, t)]
+    return Base(Family.LEVER, solid, [top], params={"hub1_r": r1, "hub2_r": r2, "distance": d, "thickness": t},
+                hubs=hubs)
 
 
 def _housing(rng: np.random.Generator) -> Base:
     """A thin-walled open box: floor inside, four walls (inside and out), the outer bottom; bosses may
-    stand against the inner walls and in the inner corners."""
-    lx = float(rng.uniform(80, 240))
-    ly = float(np.clip(lx * rng.uniform(0.4, 1.0), 60, 220))
-    hh = float(rng.uniform(25, 90))
-    tw = float(rng.uniform(3, 8))
-    tf = float(rng.uniform(4, 10))
+    stand against the inner walls and in the inner corners. A third of them are small moulded boxes with
+    walls 1.5-3 mm thick (the corner screw posts of such boxes are bosses too)."""
+    if rng.random() < MOULDED_SHARE:
+        lx = float(rng.uniform(45, 140))
+        ly = float(np.clip(lx * rng.uniform(0.4, 1.0), 35, 120))
+        hh = float(rng.uniform(15, 50))
+        tw = float(rng.uniform(1.5, 3))
+        tf = float(rng.uniform(1.5, 3.5))
+    else:
+        lx = float(rng.uniform(80, 240))
+        ly = float(np.clip(lx * rng.uniform(0.4, 1.0), 60, 220))
+        hh = float(rng.uniform(25, 90))
+        tw = float(rng.uniform(3, 8))
+        tf = float(rng.uniform(4, 10))
     outer: bd.Shape = bd.Pos(0, 0, (hh - tf) / 2) * bd.Box(lx, ly, hh + tf)
     rc = 0.0
     if rng.random() < 0.5:  # round the outside corners only (the inside corners stay sharp)

@@ -20,7 +20,8 @@ from ffc_cad.synth.shapes import (SiteInfo, draft_ok, feature_size, hole_tool, k
                                   try_chamfer, try_fillet)
 from ffc_cad.synth.types import FeatureKind, FeatureSpec
 
-__all__ = ["CASTING_BOSS_KINDS", "CASTING_RIB_KINDS", "CASTING_OTHER_KINDS", "build_casting", "build_wall_boss"]
+__all__ = ["CASTING_BOSS_KINDS", "CASTING_RIB_KINDS", "CASTING_OTHER_KINDS", "build_casting", "build_wall_boss",
+           "build_corner_post", "build_hub_eye"]
 
 CASTING_BOSS_KINDS = (FeatureKind.BOSS_GUSSETED, FeatureKind.BOSS_CORED, FeatureKind.BOSS_PATTERN,
                       FeatureKind.BOSS_SLOT, FeatureKind.BOSS_BORE, FeatureKind.BOSS_POLYGON, FeatureKind.BOSS_EYE)
@@ -591,6 +592,105 @@ def build_wall_boss(rng: np.random.Generator, site: SiteInfo, max_height: float)
     params = {"a": a, "height": h, "draft_deg": draft, "hole": hole, "hole_r": rh, "top_fillet": used,
               "base_fillet": 0.0}
     return FeatureSpec(FeatureKind.BOSS_WALL, solid, 0.0, a + grow, 0.0, None, params)
+
+
+@kernel_safe
+def build_corner_post(rng: np.random.Generator, site: SiteInfo, max_height: float, wall: float,
+                      mirror: bool) -> FeatureSpec | None:
+    """A screw post in the corner of two walls, as moulded and cast boxes have: square in section, its
+    free vertical edge rounded, sunk into both walls, a blind pilot hole down its middle.
+
+    The local frame has its origin on the corner line, +x into the room along the first wall's inward
+    normal and +y (or -y when ``mirror``) along the second's.
+
+    Args:
+        rng: random generator.
+        site: burial depth (``space`` bounds the post's side).
+        max_height: the walls' height above the surface (the post stays at least 1 mm lower).
+        wall: the walls' thickness (the post sinks into each by less than this).
+        mirror: build towards -y.
+
+    Returns:
+        The feature, or None when there is no room.
+    """
+    s = feature_size(rng, 3.0, min(14.0, site.space))
+    h = float(rng.uniform(0.45, 1.0)) * (max_height - 1.0)
+    if h < 4.0 or h < 0.8 * s:
+        return None
+    e = wall * float(rng.uniform(0.3, 0.7))  # sunk into the walls
+    rc = s * float(rng.uniform(0.3, 0.95))
+    sy = -1.0 if mirror else 1.0
+    box = bd.Pos((s - e) / 2, sy * (s - e) / 2, (h - site.embed) / 2) * bd.Box(s + e, s + e, h + site.embed)
+    free = [ed for ed in box.edges().filter_by(bd.Axis.Z)
+            if abs(ed.center().X - s) < 1e-6 and abs(ed.center().Y - sy * s) < 1e-6]
+    solid, used = try_fillet(box, free, rc)
+    if used == 0.0:
+        return None
+    # the hole goes down the rounded edge's own axis when the round is large, else the square's middle
+    q = s - used if used >= s / 2 else s / 2
+    clear = used if used >= s / 2 else s / 2
+    rh = clear * float(rng.uniform(0.3, 0.55))
+    if rh < 0.6:
+        return None
+    depth = h * float(rng.uniform(0.5, 0.9))
+    solid = solid - bd.Pos(q, sy * q, 0) * _hole_tool(rh, h, depth)
+    if rng.random() < 0.3:  # a lead-in chamfer on the hole
+        rim = [ed for ed in solid.edges() if abs(ed.center().Z - h) < 1e-6 and ed.geom_type == bd.GeomType.CIRCLE
+               and ed.radius < rh + 1e-6]
+        solid, _ = try_chamfer(solid, rim, min(0.5, 0.3 * (clear - rh)))
+    params = {"side": s, "height": h, "sunk": e, "edge_r": used, "hole_r": rh, "hole_depth": depth, "hole_at": q,
+              "mirror": mirror, "base_fillet": 0.0}
+    return FeatureSpec(FeatureKind.BOSS_POST, solid, 0.0, s / math.sqrt(2) + 0.5, 0.0, None, params)
+
+
+@kernel_safe
+def build_hub_eye(rng: np.random.Generator, hub_r: float, arm: float, embed: float) -> FeatureSpec | None:
+    """The eye at an arm's end, as on crank arms, link rods and levers: a ring coaxial with the hub,
+    standing proud of the arm, about a bore through the hub. Wider than the hub, it stands proud on both
+    sides and the arm runs into its wall; narrower, it is a boss on the hub's face. The local frame has
+    its origin on the hub's axis in the arm's top face; the arm's far face is at z = -``arm``.
+
+    Args:
+        rng: random generator.
+        hub_r: the hub's radius.
+        arm: the arm's thickness at the hub.
+        embed: burial depth of a ring that stays on the top face.
+
+    Returns:
+        The feature (its bore is the through-hole tool), or None when there is no room.
+    """
+    # never within 6 % of the hub's radius: two coincident walls would fuse ambiguously
+    wide = rng.random() < 0.6
+    ratio = float(rng.uniform(1.06, 1.45)) if wide else float(rng.uniform(0.6, 0.94))
+    big = hub_r * ratio
+    up = arm * float(rng.uniform(0.08, 0.6))
+    down = arm * float(rng.uniform(0.08, 0.6)) if wide else 0.0
+    up, down = max(up, 1.0), (max(down, 1.0) if wide else 0.0)
+    z0 = -arm - down if wide else -embed
+    solid = bd.Pos(0, 0, z0) * bd.Cylinder(big, up - z0, align=_UP)
+    rim_used = 0.0
+    if rng.random() < 0.5:  # break the outer rims: a chamfer or a round
+        rims = [ed for ed in solid.edges() if ed.geom_type == bd.GeomType.CIRCLE
+                and (abs(ed.center().Z - up) < 1e-6 or (wide and abs(ed.center().Z - z0) < 1e-6))]
+        size = min(0.7 * up, 0.7 * down if wide else math.inf, 0.25 * big, 5.0) * float(rng.uniform(0.4, 1.0))
+        if rng.random() < 0.5:
+            solid, rim_used = try_chamfer(solid, rims, size)
+        else:
+            solid, rim_used = try_fillet(solid, rims, size)
+    rb = big * float(rng.uniform(0.3, 0.62))
+    if big - rb < 2.0:
+        return None
+    length = up - z0 + arm + 4.0
+    bore = bd.Pos(0, 0, up + 1.0 - length) * bd.Cylinder(rb, length, align=_UP)
+    cb_r = 0.0
+    if rng.random() < 0.3 and big - 1.35 * rb > 2.0:  # a counterbore from the top
+        cb_r = rb * float(rng.uniform(1.2, min(1.6, (big - 2.0) / rb)))
+        cb_d = (up + arm) * float(rng.uniform(0.15, 0.35))
+        bore = bore + hole_tool(cb_r, up, cb_d)
+    bf = _base_fillet(rng, 0.5, min(3.0, 0.5 * arm))
+    params = {"hub_r": hub_r, "eye_r": big, "wide": wide, "proud_top": up, "proud_bottom": down, "arm": arm,
+              "bore_r": rb, "counterbore_r": cb_r, "rim": rim_used, "base_fillet": bf}
+    return FeatureSpec(FeatureKind.BOSS_HUB, solid, 0.0, big + bf + 0.3, bf, bore, params)
 
 
 _BUILDERS = {

@@ -58,6 +58,8 @@ class FeatureKind(str, Enum):
     BOSS_WALL = "boss-wall"  #: standing against a wall, or in the corner of two
     BOSS_POLYGON = "boss-polygon"  #: hexagonal or octagonal boss (nut seats), maybe holed
     BOSS_EYE = "boss-eye"  #: eye lug or hinge knuckle: a round end about a pin bore that runs across it
+    BOSS_POST = "boss-post"  #: screw post in the corner of two walls: square, its free edge rounded, pilot hole
+    BOSS_HUB = "boss-hub"  #: eye at an arm's end: a ring about a lever hub's bore, proud of the arm
     RIB_STRAIGHT = "rib-straight"
     RIB_ARC = "rib-arc"
     RIB_SPLINE = "rib-spline"

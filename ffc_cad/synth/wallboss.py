@@ -14,17 +14,20 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ffc_cad.synth.casting import build_wall_boss
+from ffc_cad.synth.casting import build_corner_post, build_hub_eye, build_wall_boss
 from ffc_cad.synth.shapes import SiteInfo
 from ffc_cad.synth.types import Capsule
 
 if TYPE_CHECKING:
     from ffc_cad.synth.assemble import _Layout
-    from ffc_cad.synth.bases import Surface
+    from ffc_cad.synth.bases import Surface, WallFoot
 
-__all__ = ["place_wall_boss", "place_rib_to_boss", "place_boss_on_rib", "GAP"]
+__all__ = ["place_wall_boss", "place_corner_post", "place_hub_eye", "place_rib_to_boss", "place_boss_on_rib", "GAP",
+           "P_CORNER", "P_POST"]
 
 GAP = 3.0  #: clearance to other features' footprints, mm (as in assemble)
+P_CORNER = 0.5  #: share of wall bosses that go into a corner of two walls (where the surface has corners)
+P_POST = 0.6  #: share of bosses in a corner of two walls that are square screw posts (else round)
 
 
 def place_wall_boss(layout: "_Layout", surface: "Surface", embed: float) -> bool:
@@ -42,7 +45,12 @@ def place_wall_boss(layout: "_Layout", surface: "Surface", embed: float) -> bool
     feet = [w for w in layout.base.walls if w.surface == surface.name]
     if not feet:
         return False
-    foot = feet[int(rng.integers(len(feet)))]
+    corners = [w for w in feet if len(w.normals) == 2]
+    lines = [w for w in feet if len(w.normals) == 1]
+    pick = corners if corners and (not lines or rng.random() < P_CORNER) else lines
+    foot = pick[int(rng.integers(len(pick)))]
+    if len(foot.normals) == 2 and rng.random() < P_POST:
+        return place_corner_post(layout, surface, foot, embed)
     p, q = np.array(foot.p, float), np.array(foot.q, float)
     at = p + float(rng.random()) * (q - p)
     site = SiteInfo(min(18.0, 0.25 * foot.height + 4.0), embed, surface.thickness, False)
@@ -70,6 +78,72 @@ def place_wall_boss(layout: "_Layout", surface: "Surface", embed: float) -> bool
     frame = surface.frame_at(float(centre[0]), float(centre[1])).rotated(float(rng.uniform(0, 2 * math.pi)))
     spec.params["corner"] = len(foot.normals) > 1
     layout._add(spec, surface.name, frame, caps)
+    return True
+
+
+def place_corner_post(layout: "_Layout", surface: "Surface", foot: "WallFoot", embed: float) -> bool:
+    """Try once to put a square screw post (``boss-post``) into the corner ``foot`` of two walls.
+
+    Args:
+        layout: the part being laid out.
+        surface: the surface the post stands on.
+        foot: a corner (two inward wall normals) on ``surface``.
+        embed: burial depth below the surface.
+
+    Returns:
+        True when a post was placed.
+    """
+    rng = layout.rng
+    n1, n2 = (np.array(n, float) for n in foot.normals)
+    theta = math.atan2(n1[1], n1[0])
+    mirror = float(n1[0] * n2[1] - n1[1] * n2[0]) < 0  # local +y (normal x n1) runs against the second wall's normal
+    site = SiteInfo(min(14.0, 0.3 * foot.height + 3.0), embed, surface.thickness, False)
+    spec = build_corner_post(rng, site, foot.height, foot.thickness, mirror)
+    if spec is None:
+        return False
+    side = spec.params["side"]
+    corner = np.array(foot.p, float)
+    centre = corner + 0.5 * side * (n1 + n2)
+    caps: dict[str, "Capsule"] = {surface.name: Capsule(tuple(centre), tuple(centre), spec.radius)}
+    for wall in foot.walls:
+        if wall is None:
+            continue
+        name, to_u = wall
+        u = float(to_u(float(centre[0]), float(centre[1])))
+        caps[name] = Capsule((u, 0.0), (u, spec.params["height"]), 0.5 * side + 0.5)
+    for name, cap in caps.items():
+        if any(cap.distance(o) < GAP for o in layout.obstacles.get(name, [])):
+            return False
+    frame = surface.frame_at(float(corner[0]), float(corner[1])).rotated(theta)
+    spec.params["corner"] = True
+    layout._add(spec, surface.name, frame, caps)
+    return True
+
+
+def place_hub_eye(layout: "_Layout", surface: "Surface", embed: float) -> bool:
+    """Try once to put an eye ring (``boss-hub``) on a free hub whose top lies in ``surface``.
+
+    Args:
+        layout: the part being laid out.
+        surface: the surface of the hubs' tops.
+        embed: burial depth of a ring that stays on the top face.
+
+    Returns:
+        True when a ring was placed.
+    """
+    rng = layout.rng
+    hubs = [h for h in layout.base.hubs if h.surface == surface.name]
+    if not hubs:
+        return False
+    hub = hubs[int(rng.integers(len(hubs)))]
+    spec = build_hub_eye(rng, hub.radius, hub.thickness, embed)
+    if spec is None:
+        return False
+    cap = Capsule(hub.centre, hub.centre, spec.radius)
+    if any(cap.distance(o) < GAP for o in layout.obstacles.get(surface.name, [])):
+        return False  # the hub is taken, or a feature stands too close to it
+    frame = surface.frame_at(*hub.centre)
+    layout._add(spec, surface.name, frame, {surface.name: cap})
     return True
 
 
