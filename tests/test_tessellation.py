@@ -16,7 +16,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from ffc_cad.cad.reader import CadPart, face_table, load_part, part_from_object
-from ffc_cad.cad.tessellate import tessellate_faces
+from ffc_cad.cad.tessellate import MeshStrategy, mesh_brep, tessellate_faces
 from ffc_cad.errors import InputError
 from ffc_cad.mesh.surface import SurfaceMesh, unique_edges
 
@@ -260,3 +260,44 @@ def test_wrongly_wound_gmsh_faces_are_flipped_outward(monkeypatch: pytest.Monkey
     _, b = tri_normals(reference)
     assert np.allclose(a, b)
     assert_outward_by_classifier(part, repaired)
+
+
+SLIVER_RIB = [16, 17, 18, 19, 55, 56, 57, 58, 59, 60, 77, 78, 79, 80, 90]  # FaceN of the faces in the file
+
+
+@pytest.mark.parametrize("strategy", [MeshStrategy.PER_FACE, MeshStrategy.BREPMESH])
+def test_a_sliver_face_no_mesher_can_mesh_is_left_out_not_the_feature(tmp_path: Path, strategy: MeshStrategy) -> None:
+    """tests/data/sliver_fillet_rib.brep: a generated arc rib (training set part 108, seed 2026) whose 15
+    faces include a 0.1 mm2 torus patch where its fillets meet (Face58). gmsh cannot mesh that patch
+    ("Impossible to mesh periodic surface") and BRepMesh gives it no triangle, which used to lose the
+    whole rib. The face-by-face meshers now leave out a face smaller than two target triangles."""
+    import shutil
+
+    from ffc_cad.cad.slivers import negligible_face
+    from ffc_cad.cad.tessellate import _read_faces_brep, face_area
+
+    brep = tmp_path / "rib.brep"
+    shutil.copy(Path(__file__).parent / "data" / "sliver_fillet_rib.brep", brep)
+    faces = _read_faces_brep(brep)
+    areas = dict(zip(SLIVER_RIB, (face_area(f) for f in faces)))
+    assert areas[58] < 0.25 and negligible_face(faces[SLIVER_RIB.index(58)], 0.5)
+    assert sum(a for n, a in areas.items() if n != 58) > 400
+    mesh = mesh_brep(brep, SLIVER_RIB, 0.5, strategy, "rib")
+    owners = set(np.unique(mesh.vertex_face).tolist())
+    assert 58 not in owners and owners <= set(SLIVER_RIB)
+    assert owners >= {n for n in SLIVER_RIB if areas[n] > 5.0}  # every face that matters is in the mesh
+    p = mesh.vertices[mesh.triangles]
+    area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
+    assert area == pytest.approx(sum(areas.values()), rel=0.03)
+    assert 0.35 < mesh.edge_stats()["mean"] < 0.65
+
+
+def test_a_sliver_does_not_excuse_a_face_that_matters(tmp_path: Path) -> None:
+    """Only faces smaller than two target triangles may be left out: at a 0.1 mm edge the same patch is
+    a face the mesh must hold, and the face-by-face gmsh mesher fails on it, naming it."""
+    import shutil
+
+    brep = tmp_path / "rib.brep"
+    shutil.copy(Path(__file__).parent / "data" / "sliver_fillet_rib.brep", brep)
+    with pytest.raises(InputError, match="Face58"):
+        mesh_brep(brep, SLIVER_RIB, 0.2, MeshStrategy.PER_FACE, "rib")

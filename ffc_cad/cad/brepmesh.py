@@ -17,6 +17,7 @@ from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS_Compound, TopoDS_Face
 from scipy.spatial import cKDTree
 
+from ffc_cad.cad.slivers import negligible_face
 from ffc_cad.errors import InputError
 from ffc_cad.mesh.surface import SurfaceMesh, vertex_normals
 
@@ -53,7 +54,8 @@ def brepmesh_faces(faces: list[TopoDS_Face], numbers: list[int], target_edge_mm:
         the mesh; ``vertex_face`` is the ``FaceN`` of the BRepMesh vertex nearest each vertex.
 
     Raises:
-        InputError: BRepMesh gave no triangle for a face.
+        InputError: BRepMesh gave no triangle for a face (a face smaller than two triangles of the
+            wanted mesh is left out instead, see :func:`ffc_cad.cad.slivers.negligible_face`).
     """
     builder, comp = BRep_Builder(), TopoDS_Compound()
     builder.MakeCompound(comp)
@@ -65,11 +67,15 @@ def brepmesh_faces(faces: list[TopoDS_Face], numbers: list[int], target_edge_mm:
     for n, face in zip(numbers, faces):
         nodes, t = _triangulation(face)
         if len(t) == 0:
+            if negligible_face(face, target_edge_mm):
+                continue  # a sliver smaller than two target triangles: nothing to describe
             raise InputError(f"BRepMesh could not mesh Face{n}", where)
         pts.append(nodes)
         tris.append(t + offset)
         owner.append(np.full(len(nodes), n, np.int64))
         offset += len(nodes)
+    if not tris:
+        raise InputError(f"BRepMesh could not mesh Face{numbers[0]}", where)
     v, t, own = np.concatenate(pts), np.concatenate(tris), np.concatenate(owner)
     ms = pymeshlab.MeshSet()
     ms.add_mesh(pymeshlab.Mesh(vertex_matrix=v, face_matrix=t.astype(np.int32)))

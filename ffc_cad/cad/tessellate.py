@@ -44,6 +44,7 @@ from scipy.optimize import linear_sum_assignment
 from ffc_cad.cad._quiet import quiet_stdout
 from ffc_cad.cad.occt import as_face
 from ffc_cad.cad.reader import CadPart
+from ffc_cad.cad.slivers import negligible_face
 from ffc_cad.errors import InputError
 from ffc_cad.mesh.surface import SurfaceMesh, vertex_normals
 
@@ -332,10 +333,17 @@ def _mesh_face_by_face(tmp: Path, numbers: list[int], faces: list[TopoDS_Face], 
     offset = 0
     for n, face in zip(numbers, faces):
         one = write_faces_brep([face], tmp / f"face{n}.brep")
-        xyz, (fm,) = _mesh_with_gmsh(one, [n], [face], target, where, algorithm)
+        try:
+            xyz, (fm,) = _mesh_with_gmsh(one, [n], [face], target, where, algorithm)
+        except InputError:
+            if negligible_face(face, target) and len(numbers) > 1:
+                continue
+            raise
         blocks.append(xyz)
         per_face.append(_FaceMesh(n, fm.triangles + offset, fm.interior + offset, fm.exact_normals))
         offset += len(xyz)
+    if not blocks:
+        raise InputError(f"gmsh could not mesh {_names(numbers)}", where)
     return np.concatenate(blocks), per_face
 
 
