@@ -26,7 +26,7 @@ __all__ = ["CachedDescriptor", "source_hash", "code_files", "code_version", "cac
 #: the key holds :meth:`Params.descriptor_dict`, every setting that describes, so a changed classifier
 #: default (or a docstring there) does not re-describe a training set (8 minutes).
 _CODE = ("pipeline.py", "featurejobs.py", "workers.py", "cad/reader.py", "cad/occt.py", "cad/tessellate.py",
-         "cad/brepmesh.py", "mesh/surface.py", "mesh/sizing.py", "descriptors")
+         "cad/brepmesh.py", "cad/slivers.py", "mesh/surface.py", "mesh/sizing.py", "descriptors")
 
 _SCHEMA = "ffc-eval-cache/3"
 _DESCRIPTOR_ARRAYS = ("keypoints", "keypoint_xyz", "pfh", "th", "shape", "casting")
