@@ -169,7 +169,7 @@ class Params:
     learning_rate: float = 0.2
     # fitted by likelihood to this recipe's out-of-fold probabilities on the training set, folds grouped by
     # feature kind (the same command): on kinds of feature it never saw the booster is over-confident
-    # (ECE 0.165 untempered, 0.013 tempered with the other folds' T); grouped by part it would be 2.74
+    # (ECE 0.186 untempered, 0.022 tempered with the other folds' T); grouped by part it would be 2.54
     vote_temperature: float = 4.56
 
     def __post_init__(self) -> None:

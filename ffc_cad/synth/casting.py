@@ -36,11 +36,6 @@ def _base_fillet(rng: np.random.Generator, p_none: float, hi: float) -> float:
     return 0.0 if rng.random() < p_none else float(rng.uniform(0.5, max(0.6, hi)))
 
 
-def _hole_tool(r: float, z_top: float, depth: float) -> bd.Part:
-    """A drill of radius ``r`` from ``z_top`` down by ``depth`` (1 mm proud of the top)."""
-    return hole_tool(r, z_top, depth)
-
-
 def _through_tool(r: float, h: float, site: SiteInfo) -> bd.Part:
     length = h + site.thickness + 6.0 + r * r / 40.0
     return bd.Pos(0, 0, h + 1.0 - length) * bd.Cylinder(r, length, align=_UP)
@@ -81,7 +76,7 @@ def _gusseted(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     r_top = a - h * math.tan(math.radians(draft))
     rh = r_top * float(rng.uniform(0.35, 0.6))
     depth = h * float(rng.uniform(0.5, 0.95))
-    solid = solid - _hole_tool(rh, h, depth)
+    solid = solid - hole_tool(rh, h, depth)
     params = {"a": a, "height": h, "draft_deg": draft, "gussets": n, "gusset_length": length, "gusset_t": t,
               "hole_r": rh, "base_fillet": bf}
     return FeatureSpec(FeatureKind.BOSS_GUSSETED, solid, 0.0, a + length + bf + 0.3, bf, None, params)
@@ -143,13 +138,13 @@ def _pattern(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
         bore = bore * float(rng.uniform(0.5, 0.95)) if bore > 2.0 else 0.0
     depth = min(h * float(rng.uniform(0.4, 0.9)), h - 0.5)
     for cx, cy in centres:
-        solid = solid - bd.Pos(cx, cy) * _hole_tool(rt, h, depth)
+        solid = solid - bd.Pos(cx, cy) * hole_tool(rt, h, depth)
     through = None
     if bore > 0:
         if site.through_ok and rng.random() < 0.5:
             through = _through_tool(bore, h, site)
         else:
-            solid = solid - _hole_tool(bore, h, h * float(rng.uniform(0.4, 0.9)))
+            solid = solid - hole_tool(bore, h, h * float(rng.uniform(0.4, 0.9)))
     solid, used = _round_top(rng, solid, h, 1.0)
     params = {"a": a, "b": b, "height": h, "holes": len(centres), "tap_r": rt, "bore_r": bore, "top_fillet": used,
               "base_fillet": bf}
@@ -182,7 +177,7 @@ def _slot(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
             solid = solid - tool
         else:
             for x in (-(a - b), a - b):
-                solid = solid - bd.Pos(x, 0) * _hole_tool(rh, h, h * float(rng.uniform(0.5, 0.9)))
+                solid = solid - bd.Pos(x, 0) * hole_tool(rh, h, h * float(rng.uniform(0.5, 0.9)))
     else:
         hole = "none"
     solid, used = _round_top(rng, solid, h, b_top - rh if hole != "none" else b_top)
@@ -209,7 +204,7 @@ def _bore(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     if site.through_ok and rng.random() < 0.6:
         through = _through_tool(rb, h, site)
     else:
-        solid = solid - _hole_tool(rb, h, h * float(rng.uniform(0.5, 0.95)))
+        solid = solid - hole_tool(rb, h, h * float(rng.uniform(0.5, 0.95)))
     solid, used = _round_top(rng, solid, h, wall)
     params = {"a": a, "bore_r": rb, "height": h, "draft_deg": draft, "through": through is not None,
               "top_fillet": used, "base_fillet": bf}
@@ -405,7 +400,7 @@ def _block(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     hole_depth = min(h * float(rng.uniform(0.4, 0.9)), h - 0.5)
     for x in xs:
         for y in ys:
-            solid = solid - bd.Pos(x, y) * _hole_tool(rt, h, hole_depth)
+            solid = solid - bd.Pos(x, y) * hole_tool(rt, h, hole_depth)
     if not clevis:
         solid, used = _round_top(rng, solid, h, 1.0)
     else:
@@ -585,7 +580,7 @@ def build_wall_boss(rng: np.random.Generator, site: SiteInfo, max_height: float)
     hole = str(rng.choice(["none", "blind", "cored"], p=[0.25, 0.5, 0.25]))
     rh = r_top * (float(rng.uniform(0.3, 0.55)) if hole == "blind" else float(rng.uniform(0.6, 0.8)))
     if hole != "none" and r_top - rh > 1.0 and rh > 1.0:
-        solid = solid - _hole_tool(rh, h, h * float(rng.uniform(0.5, 0.9)))
+        solid = solid - hole_tool(rh, h, h * float(rng.uniform(0.5, 0.9)))
     else:
         hole, rh = "none", 0.0
     solid, used = _round_top(rng, solid, h, r_top - rh)
@@ -633,7 +628,7 @@ def build_corner_post(rng: np.random.Generator, site: SiteInfo, max_height: floa
     if rh < 0.6:
         return None
     depth = h * float(rng.uniform(0.5, 0.9))
-    solid = solid - bd.Pos(q, sy * q, 0) * _hole_tool(rh, h, depth)
+    solid = solid - bd.Pos(q, sy * q, 0) * hole_tool(rh, h, depth)
     if rng.random() < 0.3:  # a lead-in chamfer on the hole
         rim = [ed for ed in solid.edges() if abs(ed.center().Z - h) < 1e-6 and ed.geom_type == bd.GeomType.CIRCLE
                and ed.radius < rh + 1e-6]

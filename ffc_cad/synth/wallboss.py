@@ -30,6 +30,26 @@ P_CORNER = 0.5  #: share of wall bosses that go into a corner of two walls (wher
 P_POST = 0.6  #: share of bosses in a corner of two walls that are square screw posts (else round)
 
 
+def _footprints(surface: str, centre: np.ndarray, radius: float, foot: "WallFoot", height: float,
+                wall_radius: float) -> dict[str, Capsule]:
+    """What a feature standing against the wall(s) of ``foot`` reserves: a disc of ``radius`` about
+    ``centre`` on ``surface``, and on each wall's own surface a strip ``wall_radius`` wide up to ``height``
+    above the foot, at the wall's u of ``centre``."""
+    caps = {surface: Capsule(tuple(centre), tuple(centre), radius)}
+    for wall in foot.walls:
+        if wall is None:
+            continue
+        name, to_u = wall
+        u = float(to_u(float(centre[0]), float(centre[1])))
+        caps[name] = Capsule((u, 0.0), (u, height), wall_radius)
+    return caps
+
+
+def _clear(layout: "_Layout", caps: dict[str, Capsule]) -> bool:
+    """Whether every footprint keeps ``GAP`` from the features already placed on its surface."""
+    return not any(cap.distance(o) < GAP for name, cap in caps.items() for o in layout.obstacles.get(name, []))
+
+
 def place_wall_boss(layout: "_Layout", surface: "Surface", embed: float) -> bool:
     """Try once to put a ``boss-wall`` against one of the walls rising from ``surface``.
 
@@ -65,16 +85,9 @@ def place_wall_boss(layout: "_Layout", surface: "Surface", embed: float) -> bool
     centre = at.copy()
     for n in foot.normals:
         centre = centre + np.array(n) * float(rng.uniform(lo, 0.9 * a))
-    caps: dict[str, Capsule] = {surface.name: Capsule(tuple(centre), tuple(centre), a)}
-    for n, wall in zip(foot.normals, foot.walls):
-        if wall is None:
-            continue
-        name, to_u = wall
-        u = float(to_u(float(centre[0]), float(centre[1])))
-        caps[name] = Capsule((u, 0.0), (u, spec.params["height"]), a)
-    for name, cap in caps.items():
-        if any(cap.distance(o) < GAP for o in layout.obstacles.get(name, [])):
-            return False
+    caps = _footprints(surface.name, centre, a, foot, spec.params["height"], a)
+    if not _clear(layout, caps):
+        return False
     frame = surface.frame_at(float(centre[0]), float(centre[1])).rotated(float(rng.uniform(0, 2 * math.pi)))
     spec.params["corner"] = len(foot.normals) > 1
     layout._add(spec, surface.name, frame, caps)
@@ -104,16 +117,9 @@ def place_corner_post(layout: "_Layout", surface: "Surface", foot: "WallFoot", e
     side = spec.params["side"]
     corner = np.array(foot.p, float)
     centre = corner + 0.5 * side * (n1 + n2)
-    caps: dict[str, "Capsule"] = {surface.name: Capsule(tuple(centre), tuple(centre), spec.radius)}
-    for wall in foot.walls:
-        if wall is None:
-            continue
-        name, to_u = wall
-        u = float(to_u(float(centre[0]), float(centre[1])))
-        caps[name] = Capsule((u, 0.0), (u, spec.params["height"]), 0.5 * side + 0.5)
-    for name, cap in caps.items():
-        if any(cap.distance(o) < GAP for o in layout.obstacles.get(name, [])):
-            return False
+    caps = _footprints(surface.name, centre, spec.radius, foot, spec.params["height"], 0.5 * side + 0.5)
+    if not _clear(layout, caps):
+        return False
     frame = surface.frame_at(float(corner[0]), float(corner[1])).rotated(theta)
     spec.params["corner"] = True
     layout._add(spec, surface.name, frame, caps)
