@@ -289,6 +289,28 @@ def test_rib_ending_in_a_boss_touches_it_and_labels_pass(tmp_path: Path) -> None
     pytest.fail("no rib-to-boss pair in 30 seeds")
 
 
+def test_rib_tying_two_bosses_is_buried_in_both_and_labels_pass(tmp_path: Path) -> None:
+    """Two bosses tied by a rib (a hub's web to a corner boss): the rib is buried in both boss walls,
+    the bosses stand apart, the rib's top stays below the taller boss's top, and the labels pass."""
+    for seed in range(30):
+        try:
+            built = ds.make_part(Family.PLATE, seed, 0, ["rib", "boss", "boss"], 0)
+        except HistoryError:
+            continue
+        rib = next((f for f in built.features if f.spec.params.get("links_bosses")), None)
+        if rib is None:
+            continue
+        b0, b1 = (f for f in built.features if f.spec.params.get("rib_joined"))
+        assert (b0.solid & rib.solid).volume > 0 and (b1.solid & rib.solid).volume > 0
+        assert b0.solid.distance(b1.solid) > 2.0  # apart: the rib spans a gap between them
+        top = max(b0.solid.bounding_box().max.Z, b1.solid.bounding_box().max.Z)
+        assert rib.solid.bounding_box().max.Z < top
+        write_part(built, tmp_path, "link")
+        assert check_labels(tmp_path / "link.step", tmp_path / "link.features.json", feature_envelopes(built)) == []
+        return
+    pytest.fail("no rib tying two bosses in 30 seeds")
+
+
 def test_boss_against_a_rib_merges_into_its_side_and_labels_pass(tmp_path: Path) -> None:
     """A boss standing against a longer rib: the solids overlap, the rib stays one wall running past the
     boss on both sides (the boss does not cut through it), and the written labels pass the check."""

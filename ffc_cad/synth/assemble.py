@@ -19,12 +19,13 @@ from ffc_cad.synth.others import build_other
 from ffc_cad.synth.ribs import build_gusset, build_rib
 from ffc_cad.synth.shapes import SiteInfo, loguniform
 from ffc_cad.synth.types import Capsule, Family, FeatureKind, FeatureSpec, Label
-from ffc_cad.synth.wallboss import place_boss_on_rib, place_hub_eye, place_rib_to_boss, place_wall_boss
+from ffc_cad.synth.wallboss import place_boss_on_rib, place_hub_eye, place_rib_link, place_rib_to_boss, place_wall_boss
 
 __all__ = ["PlacedFeature", "BuiltPart", "build_part", "KIND_WEIGHTS"]
 
 GAP = 3.0  #: minimum clearance between footprints (fillets included), mm
 RIB_TO_BOSS = 0.3  #: chance that a rib and a boss of the same part come as a rib ending in the boss
+RIB_LINK = 0.35  #: chance that a rib and two bosses of the same part come as two bosses tied by the rib
 #: share of parts built larger, and the range of that scale factor (log-uniform): one casting design is
 #: made from a few centimetres to a metre, and a real casting's bosses, pads and blocks are often 100-300
 #: mm across, where the families' own feature sizes stop near 50 mm
@@ -252,6 +253,18 @@ class _Layout:
                 return True
         return False
 
+    def place_link(self, attempts: int = 8) -> bool:
+        """Place two round bosses tied by a straight rib on a planar surface (``place_rib_link``)."""
+        flat = [s for s in self.base.surfaces if s.curvature_radius is None]
+        if not flat:
+            return False
+        areas = np.array([s.area for s in flat])
+        for _ in range(attempts):
+            surface = flat[int(self.rng.choice(len(flat), p=areas / areas.sum()))]
+            if place_rib_link(self, surface, _embed(surface)):
+                return True
+        return False
+
     def _clashes(self, spec: FeatureSpec, frame: Frame, surface: str) -> bool:
         """Whether the feature would come within GAP of a feature on another surface (e.g. across the
         inside corner of a housing, where footprints on different surfaces cannot see each other)."""
@@ -373,6 +386,11 @@ def build_part(family: Family, rng: np.random.Generator, labels: list[Label] | N
     pending = list(labels)
     while pending:
         lab = pending.pop(0)
+        # a rib and two later bosses may come as the bosses tied by the rib (the three touch)
+        if lab is Label.RIB and pending.count(Label.BOSS) >= 2 and rng.random() < RIB_LINK and layout.place_link():
+            pending.remove(Label.BOSS)
+            pending.remove(Label.BOSS)
+            continue
         # a rib and a later boss may come as a rib running out of the boss (the pair touches)
         if lab is Label.RIB and Label.BOSS in pending and rng.random() < RIB_TO_BOSS and layout.place_pair():
             pending.remove(Label.BOSS)

@@ -4,7 +4,8 @@ The boss axis is set closer to the wall than the boss radius, so the boss merges
 bosses do; it sinks into the wall by less than the wall's thickness (it never breaks through), and it
 reserves room on the floor and on the wall(s) so that no other feature touches it. A boss and a rib of a
 part may also come as a pair that touches: a rib running out of the boss (``place_rib_to_boss``) or a
-boss standing against the side of a longer rib (``place_boss_on_rib``).
+boss standing against the side of a longer rib (``place_boss_on_rib``); two bosses and a rib may come as
+two bosses tied by the rib (``place_rib_link``).
 """
 
 from __future__ import annotations
@@ -22,8 +23,8 @@ if TYPE_CHECKING:
     from ffc_cad.synth.assemble import _Layout
     from ffc_cad.synth.bases import Surface, WallFoot
 
-__all__ = ["place_wall_boss", "place_corner_post", "place_hub_eye", "place_rib_to_boss", "place_boss_on_rib", "GAP",
-           "P_CORNER", "P_POST"]
+__all__ = ["place_wall_boss", "place_corner_post", "place_hub_eye", "place_rib_to_boss", "place_boss_on_rib",
+           "place_rib_link", "GAP", "P_CORNER", "P_POST"]
 
 GAP = 3.0  #: clearance to other features' footprints, mm (as in assemble)
 P_CORNER = 0.5  #: share of wall bosses that go into a corner of two walls (where the surface has corners)
@@ -220,6 +221,93 @@ def place_rib_to_boss(layout: "_Layout", surface: "Surface", embed: float) -> bo
     rib.params["ends_in_boss"] = True
     layout._add(boss, surface.name, frame, {surface.name: b_cap})
     layout._add(rib, surface.name, frame, {surface.name: r_cap})
+    return True
+
+
+def place_rib_link(layout: "_Layout", surface: "Surface", embed: float) -> bool:
+    """Try once to put two round bosses tied by a straight rib (three features that touch: each end of
+    the rib is buried in a boss wall, lower than that boss's top, clear of its hole), as the webs that
+    run from a bearing hub to the corner bosses of a housing or bracket.
+
+    The rib's top slopes from one boss's height to the other's when it stands taller than either; a
+    rib lower than both keeps its own ridge (flat or round).
+
+    Args:
+        layout: the part being laid out.
+        surface: a planar surface.
+        embed: burial depth below the surface.
+
+    Returns:
+        True when all three were placed.
+    """
+    import build123d as bd
+
+    from ffc_cad.synth.bosses import build_boss
+    from ffc_cad.synth.ribs import build_rib
+    from ffc_cad.synth.shapes import cut_slope
+    from ffc_cad.synth.types import FeatureKind
+
+    rng = layout.rng
+    if surface.curvature_radius is not None:
+        return False
+    uv = max((surface.sample(rng) for _ in range(6)), key=lambda c: float(surface.inner_distance(c)))
+    room = surface.inner_distance(uv) - 2.5
+    if room < 40.0:
+        return False
+    site = SiteInfo(min(16.0, 0.25 * room), embed, surface.thickness, surface.through_ok)
+    bosses = [build_boss(FeatureKind.BOSS_ROUND, rng, site) for _ in range(2)]
+    if any(b is None for b in bosses):
+        return False
+    ends = []  # per boss: (its top radius, its height, the buried depth of the rib's end from its axis)
+    rib = build_rib(FeatureKind.RIB_STRAIGHT, rng, SiteInfo(room - max(b.radius for b in bosses), embed,
+                                                            surface.thickness))
+    if rib is None:
+        return False
+    t_half = float(rib.params["thickness"]) / 2
+    for b in bosses:
+        b_h = float(b.params["height"])
+        b_top = float(b.params["b"]) - b_h * math.tan(math.radians(float(b.params["draft_deg"])))
+        x0 = max(float(b.params["hole_r"]) + 0.8, 0.3 * b_top)
+        if math.hypot(x0, t_half) > b_top - 0.4:
+            return False
+        ends.append((b_top, b_h, x0))
+    half = rib.half_length
+    span = ends[0][2] + 2 * half + ends[1][2]  # axis to axis
+    if span - ends[0][0] - ends[1][0] < max(10.0, 2 * t_half):
+        return False  # the bosses would crowd the rib out
+    z = [e[1] * float(rng.uniform(0.45, 0.9)) for e in ends]
+    solid = rib.solid
+    h = float(rib.params["height"])
+    if h > min(z):
+        solid = cut_slope(solid, -half, min(z[0], h), half, min(z[1], h))
+        rib.params["height"] = max(min(z[0], h), min(z[1], h))
+    solid = bd.Pos(ends[0][2] + half, 0, 0) * solid
+    if not solid.is_valid or len(solid.solids()) != 1:
+        return False
+    rib.solid = solid
+    # the second boss moves to the rib's far end, its through-hole tool with it
+    bosses[1].solid = bd.Pos(span, 0, 0) * bosses[1].solid
+    if bosses[1].through_hole is not None:
+        bosses[1].through_hole = bd.Pos(span, 0, 0) * bosses[1].through_hole
+    theta = float(rng.uniform(0, 2 * math.pi))
+    d = np.array([math.cos(theta), math.sin(theta)])
+    far = uv + d * span
+    if surface.inner_distance(far) < bosses[1].radius + 2.5 or surface.inner_distance(uv) < bosses[0].radius + 2.5:
+        return False
+    caps = [Capsule(tuple(uv), tuple(uv), bosses[0].radius), Capsule(tuple(far), tuple(far), bosses[1].radius),
+            Capsule(tuple(uv + d * (bosses[0].radius + rib.radius)), tuple(far - d * (bosses[1].radius + rib.radius)),
+                    rib.radius)]
+    obstacles = layout.obstacles[surface.name]
+    if any(c.distance(o) < GAP for c in caps for o in obstacles):
+        return False
+    frame = surface.frame_at(float(uv[0]), float(uv[1])).rotated(theta)
+    if any(layout._clashes(s, frame, surface.name) for s in (*bosses, rib)):
+        return False
+    for b in bosses:
+        b.params["rib_joined"] = True
+    rib.params["links_bosses"] = True
+    for spec, cap in zip((*bosses, rib), caps):
+        layout._add(spec, surface.name, frame, {surface.name: cap})
     return True
 
 
