@@ -25,7 +25,7 @@ __all__ = ["PlacedFeature", "BuiltPart", "build_part", "KIND_WEIGHTS"]
 
 GAP = 3.0  #: minimum clearance between footprints (fillets included), mm
 RIB_TO_BOSS = 0.3  #: chance that a rib and a boss of the same part come as a rib ending in the boss
-RIB_LINK = 0.35  #: chance that a rib and two bosses of the same part come as two bosses tied by the rib
+RIB_LINK = 0.35  #: chance that a rib and two bosses of a part come as two bosses tied by the rib
 #: share of parts built larger, and the range of that scale factor (log-uniform): one casting design is
 #: made from a few centimetres to a metre, and a real casting's bosses, pads and blocks are often 100-300
 #: mm across, where the families' own feature sizes stop near 50 mm
@@ -386,11 +386,14 @@ def build_part(family: Family, rng: np.random.Generator, labels: list[Label] | N
     pending = list(labels)
     while pending:
         lab = pending.pop(0)
-        # a rib and two later bosses may come as the bosses tied by the rib (the three touch)
-        if lab is Label.RIB and pending.count(Label.BOSS) >= 2 and rng.random() < RIB_LINK and layout.place_link():
-            pending.remove(Label.BOSS)
-            pending.remove(Label.BOSS)
-            continue
+        # a rib and two bosses still to place may come as the bosses tied by the rib (the three touch)
+        if lab in (Label.RIB, Label.BOSS):
+            rest = [Label.BOSS, Label.BOSS] if lab is Label.RIB else [Label.RIB, Label.BOSS]
+            if all(pending.count(x) >= rest.count(x) for x in rest) and rng.random() < RIB_LINK \
+                    and layout.place_link():
+                for x in rest:
+                    pending.remove(x)
+                continue
         # a rib and a later boss may come as a rib running out of the boss (the pair touches)
         if lab is Label.RIB and Label.BOSS in pending and rng.random() < RIB_TO_BOSS and layout.place_pair():
             pending.remove(Label.BOSS)

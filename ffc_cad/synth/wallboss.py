@@ -250,17 +250,23 @@ def place_rib_link(layout: "_Layout", surface: "Surface", embed: float) -> bool:
     rng = layout.rng
     if surface.curvature_radius is not None:
         return False
-    uv = max((surface.sample(rng) for _ in range(6)), key=lambda c: float(surface.inner_distance(c)))
-    room = surface.inner_distance(uv) - 2.5
-    if room < 40.0:
+    # the two bosses' sites: of a few random points with room about them, the pair farthest apart (the
+    # surface is convex, so the segment between them stays on it, with at least their room about it)
+    pts = [p for p in (surface.sample(rng) for _ in range(10)) if surface.inner_distance(p) >= 8.0]
+    pairs = [(float(np.linalg.norm(q - p)), k, m) for k, p in enumerate(pts) for m, q in enumerate(pts) if m > k]
+    if not pairs:
         return False
-    site = SiteInfo(min(16.0, 0.25 * room), embed, surface.thickness, surface.through_ok)
+    length, k, m = max(pairs)
+    uv, to = pts[k], pts[m]
+    room = min(surface.inner_distance(uv), surface.inner_distance(to)) - 2.5
+    site = SiteInfo(min(16.0, room, 0.2 * length), embed, surface.thickness, surface.through_ok)
     bosses = [build_boss(FeatureKind.BOSS_ROUND, rng, site) for _ in range(2)]
     if any(b is None for b in bosses):
         return False
     ends = []  # per boss: (its top radius, its height, the buried depth of the rib's end from its axis)
-    rib = build_rib(FeatureKind.RIB_STRAIGHT, rng, SiteInfo(room - max(b.radius for b in bosses), embed,
-                                                            surface.thickness))
+    # the rib fits between the bosses' axes, so that the far boss stays on the segment
+    rib = build_rib(FeatureKind.RIB_STRAIGHT, rng, SiteInfo(0.5 * (length - bosses[0].radius - bosses[1].radius),
+                                                            embed, surface.thickness))
     if rib is None:
         return False
     t_half = float(rib.params["thickness"]) / 2
@@ -289,7 +295,7 @@ def place_rib_link(layout: "_Layout", surface: "Surface", embed: float) -> bool:
     bosses[1].solid = bd.Pos(span, 0, 0) * bosses[1].solid
     if bosses[1].through_hole is not None:
         bosses[1].through_hole = bd.Pos(span, 0, 0) * bosses[1].through_hole
-    theta = float(rng.uniform(0, 2 * math.pi))
+    theta = math.atan2(float(to[1] - uv[1]), float(to[0] - uv[0]))
     d = np.array([math.cos(theta), math.sin(theta)])
     far = uv + d * span
     if surface.inner_distance(far) < bosses[1].radius + 2.5 or surface.inner_distance(uv) < bosses[0].radius + 2.5:
