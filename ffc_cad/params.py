@@ -158,19 +158,21 @@ class Params:
     # the training data under a rule written before it ran (docs/evaluation/trial-casting-reach)
     casting_reach: float = 1.0
     # chosen by nested cross-validation on the training data only (benchmarks/select_classifier.py,
-    # docs/evaluation/classifier-selection): gradient boosting on the vector with the casting block
-    # scored 0.944 on the outer folds, the k-NN 0.900, the previous [BoF | TH | 2 shape] k-NN 0.893;
-    # learning rate 0.2 from the inner procedure on all the training data
+    # docs/evaluation/classifier-selection), under the rule written before the eighth model's training
+    # set was built (docs/evaluation/eighth-model): grouped by part, random forest 0.933 on the outer
+    # folds against the previous recipe (gradient boosting, learning rate 0.2, 200 iterations) 0.921, more
+    # than the rule's 4 features; every outer fold's inner procedure, and the inner procedure on all the
+    # data, chose 300 trees trying 0.3 of the columns at a split, with the casting block
     casting_weight: float = 1.0
-    classifier: str = "gradient-boosting"
-    n_estimators: int = 200
-    max_features: float = 0.0
+    classifier: str = "random-forest"
+    n_estimators: int = 300
+    max_features: float = 0.3
     svm_c: float = 10.0
     learning_rate: float = 0.2
     # fitted by likelihood to this recipe's out-of-fold probabilities on the training set, folds grouped by
-    # feature kind (the same command): on kinds of feature it never saw the booster is over-confident
-    # (ECE 0.186 untempered, 0.022 tempered with the other folds' T); grouped by part it would be 2.54
-    vote_temperature: float = 4.56
+    # feature kind (the same command): the forest's tree-averaged votes are under-confident (ECE 0.088
+    # untempered, 0.050 tempered with the other folds' T, 0.73 < 1 sharpens them); grouped by part 0.51
+    vote_temperature: float = 0.73
 
     def __post_init__(self) -> None:
         # enums given by value ("air") become members; anything else is refused with one line
