@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import build123d as bd
@@ -242,26 +243,22 @@ class _Layout:
     def place_pair(self, attempts: int = 8) -> bool:
         """Place a round boss and a rib that touch on a planar surface: a rib running out of the boss
         (``place_rib_to_boss``) or, as often, the boss standing against a rib (``place_boss_on_rib``)."""
-        flat = [s for s in self.base.surfaces if s.curvature_radius is None]
-        if not flat:
-            return False
-        areas = np.array([s.area for s in flat])
-        for _ in range(attempts):
-            surface = flat[int(self.rng.choice(len(flat), p=areas / areas.sum()))]
-            place = place_rib_to_boss if self.rng.random() < 0.5 else place_boss_on_rib
-            if place(self, surface, _embed(surface)):
-                return True
-        return False
+        return self._on_flat(lambda: place_rib_to_boss if self.rng.random() < 0.5 else place_boss_on_rib, attempts)
 
     def place_link(self, attempts: int = 8) -> bool:
         """Place two round bosses tied by a straight rib on a planar surface (``place_rib_link``)."""
+        return self._on_flat(lambda: place_rib_link, attempts)
+
+    def _on_flat(self, choose: Callable[[], Callable[["_Layout", Surface, float], bool]], attempts: int) -> bool:
+        """Try ``attempts`` times a placement that ``choose`` names (drawn after the surface) on a planar
+        surface drawn by area."""
         flat = [s for s in self.base.surfaces if s.curvature_radius is None]
         if not flat:
             return False
         areas = np.array([s.area for s in flat])
         for _ in range(attempts):
             surface = flat[int(self.rng.choice(len(flat), p=areas / areas.sum()))]
-            if place_rib_link(self, surface, _embed(surface)):
+            if choose()(self, surface, _embed(surface)):
                 return True
         return False
 
