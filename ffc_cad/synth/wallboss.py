@@ -17,7 +17,7 @@ import numpy as np
 
 from ffc_cad.synth.casting import build_corner_post, build_hub_eye, build_wall_boss
 from ffc_cad.synth.shapes import SiteInfo
-from ffc_cad.synth.types import Capsule
+from ffc_cad.synth.types import Capsule, FeatureSpec
 
 if TYPE_CHECKING:
     from ffc_cad.synth.assemble import _Layout
@@ -49,6 +49,14 @@ def _footprints(surface: str, centre: np.ndarray, radius: float, foot: "WallFoot
 def _clear(layout: "_Layout", caps: dict[str, Capsule]) -> bool:
     """Whether every footprint keeps ``GAP`` from the features already placed on its surface."""
     return not any(cap.distance(o) < GAP for name, cap in caps.items() for o in layout.obstacles.get(name, []))
+
+
+def _buried_end(boss: FeatureSpec, t_half: float) -> tuple[float, float] | None:
+    """Where a rib ``2 * t_half`` thick ends inside a round boss: (the boss's top radius, the distance of
+    the rib's end from its axis: outside the hole, inside the wall), or None when the wall is too thin."""
+    b_top = float(boss.params["b"]) - float(boss.params["height"]) * math.tan(math.radians(float(boss.params["draft_deg"])))
+    x0 = max(float(boss.params["hole_r"]) + 0.8, 0.3 * b_top)
+    return None if math.hypot(x0, t_half) > b_top - 0.4 else (b_top, x0)
 
 
 def place_wall_boss(layout: "_Layout", surface: "Surface", embed: float) -> bool:
@@ -183,15 +191,13 @@ def place_rib_to_boss(layout: "_Layout", surface: "Surface", embed: float) -> bo
     if boss is None:
         return False
     b_h = float(boss.params["height"])
-    b_top = float(boss.params["b"]) - b_h * math.tan(math.radians(float(boss.params["draft_deg"])))
-    rh = float(boss.params["hole_r"])
     rib = build_rib(FeatureKind.RIB_STRAIGHT, rng, SiteInfo(room - boss.radius, embed, surface.thickness))
     if rib is None:
         return False
-    t_half = float(rib.params["thickness"]) / 2
-    x0 = max(rh + 0.8, 0.3 * b_top)  # the rib's buried end: outside the hole, inside the boss wall
-    if math.hypot(x0, t_half) > b_top - 0.4:
+    end = _buried_end(boss, float(rib.params["thickness"]) / 2)
+    if end is None:
         return False
+    x0 = end[1]
     z_cut = b_h * float(rng.uniform(0.45, 0.9))
     solid = rib.solid
     if float(rib.params["height"]) > z_cut:
@@ -271,12 +277,10 @@ def place_rib_link(layout: "_Layout", surface: "Surface", embed: float) -> bool:
         return False
     t_half = float(rib.params["thickness"]) / 2
     for b in bosses:
-        b_h = float(b.params["height"])
-        b_top = float(b.params["b"]) - b_h * math.tan(math.radians(float(b.params["draft_deg"])))
-        x0 = max(float(b.params["hole_r"]) + 0.8, 0.3 * b_top)
-        if math.hypot(x0, t_half) > b_top - 0.4:
+        end = _buried_end(b, t_half)
+        if end is None:
             return False
-        ends.append((b_top, b_h, x0))
+        ends.append((end[0], float(b.params["height"]), end[1]))
     half = rib.half_length
     span = ends[0][2] + 2 * half + ends[1][2]  # axis to axis
     if span - ends[0][0] - ends[1][0] < max(10.0, 2 * t_half):
