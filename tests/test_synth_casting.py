@@ -181,22 +181,33 @@ def _cylinders(shape) -> list[tuple[float, np.ndarray]]:  # noqa: ANN001 - build
 
 
 def test_block_is_a_long_pad_with_drilled_holes_and_no_round_wall() -> None:
-    specs = _specs(FeatureKind.OTHER_BLOCK, n=10)
+    specs = _specs(FeatureKind.OTHER_BLOCK, n=24)
     assert sum(s.params["clevis"] for s in specs) >= 1 and sum(not s.params["clevis"] for s in specs) >= 3
+    assert sum(s.params["slope_deg"] > 3 for s in specs) >= 2 and sum(s.params["side_holes"] > 0 for s in specs) >= 2
     for spec in specs:
         above = _above(spec.solid, 0.0)
         bb = above.bounding_box()
         lx, ly = bb.max.X - bb.min.X, bb.max.Y - bb.min.Y
         assert lx >= 1.15 * ly, spec.params  # long along its x axis
         cyl = _cylinders(above)
-        # drilled holes: narrow cylinders, vertical from the top (or the clevis's cross bore along x)
-        holes = [r for r, d in cyl if r < 0.3 * ly and (abs(d[2]) > 0.999 or abs(d[0]) > 0.999)]
-        assert len(holes) >= 2 or (spec.params["clevis"] and len(holes) >= 1), spec.params
+        # drilled holes: narrow cylinders, square to the (sloped) top, into a long side along y, or the
+        # clevis's cross bore along x
+        a = math.radians(spec.params["slope_deg"])
+        axes = [np.array([math.sin(a), 0.0, math.cos(a)]), np.array([0.0, 1.0, 0.0]), np.array([1.0, 0.0, 0.0])]
+        holes = [r for r, d in cyl if r < 0.3 * ly and any(abs(d @ ax) > 0.999 for ax in axes)]
+        n_side = spec.params["side_holes"]
+        assert len(holes) >= 2 or (spec.params["clevis"] and len(holes) >= 1) or (n_side and len(holes) >= n_side), \
+            spec.params
         # a pad, not a boss: no wall is a cylinder as wide as the block
         assert all(r < 0.4 * ly for r, _ in cyl), spec.params
         if spec.params["clevis"]:  # the U-slot: the top is two cheeks, so a section below the top is two pieces
             cut = spec.solid & (bd.Pos(0, 0, bb.max.Z - 0.3) * bd.Box(1000, 1000, 0.2))
             assert len(cut.solids()) == 2, spec.params
+        if spec.params["slope_deg"] > 0:  # the wedge: full height at -x, the low height at +x
+            h, low = spec.params["height"], spec.params["low_height"]
+            assert bb.max.Z == pytest.approx(h, abs=0.05), spec.params
+            end = above & (bd.Pos(bb.max.X - 0.2, 0, 0) * bd.Box(0.4, 1000, 1000))
+            assert end.bounding_box().max.Z < low + 0.5 * (h - low), spec.params
 
 
 def _part(family: Family, seed: int):  # noqa: ANN202
@@ -401,20 +412,26 @@ def test_eye_wall_goes_round_a_pin_bore_that_runs_across_it() -> None:
 
 
 def test_lug_is_flat_topped_and_any_bore_runs_across_it() -> None:
-    specs = _specs(FeatureKind.OTHER_LUG, n=12)
+    specs = _specs(FeatureKind.OTHER_LUG, n=16)
     bored = [s for s in specs if s.params["bore_r"] > 0]
     assert len(bored) >= 3 and len(specs) - len(bored) >= 2
+    ramped = [s for s in specs if s.params["low_height"] < s.params["height"]]
+    assert 2 <= len(ramped) < len(specs) - 2
     for spec in specs:
         solid = _above(spec.solid, 0.0)
         bb = solid.bounding_box()
-        top = max(solid.faces(), key=lambda f: f.center().Z)
-        assert top.geom_type == bd.GeomType.PLANE and top.normal_at().Z > 0.999, spec.params
-        assert top.center().Z == pytest.approx(bb.max.Z, abs=1e-3)
+        h, low = spec.params["height"], spec.params["low_height"]
+        assert bb.max.Z == pytest.approx(h, abs=1e-3)
+        top = max(solid.faces(), key=lambda f: f.normal_at().Z if f.geom_type == bd.GeomType.PLANE else -1)
+        # level, or ramped across the width (x) and level along the thickness (y)
+        n = top.normal_at()
+        assert top.geom_type == bd.GeomType.PLANE and abs(n.Y) < 1e-6, spec.params
+        assert (n.Z > 0.999) if low == h else (0.5 < n.Z < 0.9999 and n.X > 0), spec.params
         # no wall goes round anything: the only cylinders are the cross bore, along the surface, below the top
         cyl = _cylinder_axes(solid)
         assert len(cyl) == (1 if spec.params["bore_r"] > 0 else 0), spec.params
         for r, d, p in cyl:
-            assert abs(d[2]) < 1e-6 and p[2] + r < bb.max.Z - 1.0, spec.params
+            assert abs(d[2]) < 1e-6 and p[2] + r < low - 1.0, spec.params
         # 1-3 x as long as it is thick: a lug, not a short rib
         lx, ly = bb.max.X - bb.min.X, bb.max.Y - bb.min.Y
         assert 0.9 < lx / ly < 3.0, spec.params
@@ -534,14 +551,18 @@ def test_corner_posts_stand_in_housing_corners_and_labels_pass(tmp_path: Path) -
             assert bb.max.Z < p["height"]
             assert (base.solid & f.solid).volume > 0
     assert placed >= 4
-    out = tmp_path / "set"
-    summary = generate_dataset(out, 1, 16, families=["housing"], isolate=False)
     import json
 
-    man = json.loads((out / "manifest.json").read_text())
-    rec = man["records"][0]
-    assert "boss-post" in rec["kinds"].values(), rec["kinds"]
-    built = ds.make_part(rec["family"], 16, 0, rec["requested"], rec["attempt"])
+    # the first housing among a few seeds that draws a corner post (not every housing does)
+    for seed in range(16, 40):
+        out = tmp_path / f"set{seed}"
+        summary = generate_dataset(out, 1, seed, families=["housing"], isolate=False)
+        rec = json.loads((out / "manifest.json").read_text())["records"][0]
+        if "boss-post" in rec["kinds"].values():
+            break
+    else:
+        pytest.fail("no housing of seeds 16-39 has a corner post")
+    built = ds.make_part(rec["family"], seed, 0, rec["requested"], rec["attempt"])
     assert check_labels(out / rec["step"], out / rec["features"], feature_envelopes(built)) == []
     assert summary is not None
 

@@ -48,7 +48,7 @@ KIND_WEIGHTS: dict[Label, dict[FeatureKind, float]] = {
     Label.OTHER: {FeatureKind.OTHER_PAD: 0.14, FeatureKind.OTHER_DOME: 0.1, FeatureKind.OTHER_BUMP: 0.12,
                   FeatureKind.OTHER_RIDGE: 0.09, FeatureKind.OTHER_FRUSTUM: 0.08, FeatureKind.OTHER_PRISM: 0.09,
                   FeatureKind.OTHER_RING: 0.08, FeatureKind.OTHER_STEPPED: 0.14, FeatureKind.OTHER_GLYPH: 0.12,
-                  FeatureKind.OTHER_BLOCK: 0.14, FeatureKind.OTHER_LUG: 0.1},
+                  FeatureKind.OTHER_BLOCK: 0.2, FeatureKind.OTHER_LUG: 0.1},
 }
 
 

@@ -359,11 +359,26 @@ def _stepped(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     return FeatureSpec(FeatureKind.OTHER_STEPPED, solid, 0.0, r + bf + 0.3, bf, None, params)
 
 
+def _side_holes(rng: np.random.Generator, solid: bd.Part, xs: list[float], z: float, r: float, half_w: float,
+                width: float) -> bd.Part:
+    """Holes of radius ``r`` drilled square into a block's long sides at height ``z``, at ``xs`` along it:
+    blind from one side (depth 0.3-0.45 of ``width``), blind from both, or through the block."""
+    mode = int(rng.integers(3))
+    depth = width * float(rng.uniform(0.3, 0.45)) if mode < 2 else width + 2.0
+    for x in xs:
+        solid = solid - bd.Pos(x, -half_w, z) * bd.Rot(90, 0, 0) * hole_tool(r, 0.0, depth)
+        if mode == 1:
+            solid = solid - bd.Pos(x, half_w, z) * bd.Rot(-90, 0, 0) * hole_tool(r, 0.0, depth)
+    return solid
+
+
 def _block(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     """A mounting block: a rounded rectangle 1.2-3 times as long as wide, standing 0.3-1.2 times its width,
     drafted 0-3 deg, carrying a row or grid of 2-6 drilled holes from its top; a third of them are clevis
-    blocks, a U-slot across the middle and a cross bore through both cheeks (cast brackets and covers
-    carry such blocks: they are pads, not bosses, however many holes they have)."""
+    blocks, a U-slot across the middle and a cross bore through both cheeks. A third of the others have a
+    sloped (wedge) top falling along the length to 0.3-0.8 of the height, drilled square to the slope, and
+    40 % carry holes drilled into a long side (cast brackets and covers carry such blocks: they are pads,
+    not bosses, however many holes they have and wherever they are drilled)."""
     bf = _base_fillet(rng, 0.4, 2.5)
     w = feature_size(rng, 8.0, min(45.0, 0.9 * site.space))
     length = w * float(rng.uniform(1.2, 3.0))
@@ -382,6 +397,8 @@ def _block(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     top_l, top_w = length - 2 * shrink, w - 2 * shrink
     rt = float(np.clip(top_w * rng.uniform(0.08, 0.15), 1.0, 5.0))
     clevis = h >= 8.0 and rng.random() < 0.35
+    wedge = not clevis and h >= 6.0 and rng.random() < 1 / 3
+    h_low, slope = h, 0.0
     slot = 0.0
     if clevis:
         slot = top_l * float(rng.uniform(0.25, 0.4))
@@ -397,16 +414,39 @@ def _block(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
         pitch = (top_l - 2 * rt - 3.0) / max(n - 1, 1)
         xs = [pitch * (i - (n - 1) / 2) for i in range(n)] if pitch > 2 * rt + 1.0 else []
         ys = [-(top_w / 4), top_w / 4] if top_w > 4 * rt + 5.0 and rng.random() < 0.4 else [0.0]
-    hole_depth = min(h * float(rng.uniform(0.4, 0.9)), h - 0.5)
+    if wedge:
+        h_low = max(3.0, h * float(rng.uniform(0.3, 0.8)))
+        slope = math.atan((h - h_low) / top_l)
+        zc = (h + h_low) / 2  # the cut plane passes over the middle of the top at this height
+        big = 4 * (length + w + h)
+        solid = solid - bd.Pos(0, 0, zc) * bd.Rot(0, math.degrees(slope), 0) * bd.Box(big, big, big, align=_UP)
+    side = not clevis and rng.random() < 0.4
+    if side and rng.random() < 0.5:
+        xs = []  # drilled from the sides only
+    # measured square to the (sloped) top, a blind hole stops above the foot at the low end
+    hole_depth = min(h * float(rng.uniform(0.4, 0.9)), h_low - 0.5) * math.cos(slope)
     for x in xs:
         for y in ys:
-            solid = solid - bd.Pos(x, y) * hole_tool(rt, h, hole_depth)
-    if not clevis:
+            z_top = (h + h_low) / 2 - x * math.tan(slope)
+            solid = solid - bd.Pos(x, y, z_top) * bd.Rot(0, math.degrees(slope), 0) * hole_tool(rt, 0.0, hole_depth)
+    n_side = 0
+    if side:
+        z = 0.5 * h_low
+        rs = float(np.clip(min(0.3 * h_low, 0.15 * top_w) * rng.uniform(0.6, 1.0), 1.0, 5.0))
+        n_side = int(rng.integers(1, 4))
+        pitch = (top_l - 2 * rs - 3.0) / max(n_side - 1, 1)
+        if rs < 0.5 * h_low - 0.8 and (n_side == 1 or pitch > 2 * rs + 1.0):
+            half_w = w / 2 - z * math.tan(math.radians(draft))
+            sx = [pitch * (i - (n_side - 1) / 2) for i in range(n_side)] if n_side > 1 else [0.0]
+            solid = _side_holes(rng, solid, sx, z, rs, half_w, top_w)
+        else:
+            n_side = 0
+    used = 0.0
+    if not clevis and not wedge:
         solid, used = _round_top(rng, solid, h, 1.0)
-    else:
-        used = 0.0
     params = {"length": length, "width": w, "height": h, "draft_deg": draft, "holes": len(xs) * len(ys),
-              "hole_r": rt, "clevis": clevis, "slot": slot, "top_fillet": used, "base_fillet": bf}
+              "hole_r": rt, "clevis": clevis, "slot": slot, "top_fillet": used, "base_fillet": bf,
+              "low_height": h_low, "slope_deg": math.degrees(slope), "side_holes": n_side}
     return FeatureSpec(FeatureKind.OTHER_BLOCK, solid, half, radius, bf, None, params)
 
 
@@ -463,9 +503,9 @@ def _eye(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
 
 
 def _lug(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
-    """A square lug: a flat-topped web standing out of the surface, its flanks drafted 0-8 deg, with a
-    cross bore (60 %) or without; no wall goes round the bore, so it is a pad, not a boss (stop lugs,
-    square hinge lugs)."""
+    """A square lug: a flat-topped web standing out of the surface, its flanks drafted 0-8 deg, its top
+    level or (35 %) ramped across its width, with a cross bore (60 %) or without; no wall goes round the
+    bore, so it is a pad, not a boss (stop lugs, wedge lugs, square hinge lugs)."""
     bf = _base_fillet(rng, 0.4, 2.5)
     b_foot = feature_size(rng, 3.0, min(30.0, 0.8 * site.space))
     t = b_foot * float(rng.uniform(0.7, 1.8))  # 2-3 x as long as thick at most: thinner, it is a short rib
@@ -476,18 +516,22 @@ def _lug(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     draft = 0.0 if rng.random() < 0.4 else float(rng.uniform(0.5, 8.0))
     draft = draft_ok(2 * b_foot, h, draft, 1.0 * b_foot)
     b_top = b_foot - h * math.tan(math.radians(draft))
-    solid = _lug_web(b_foot, [(b_top, h), (-b_top, h)], t, site.embed)
-    rb = min(b_top, h / 2) * float(rng.uniform(0.3, 0.55))
-    bored = rng.random() < 0.6 and rb >= 1.0 and min(b_top, h / 2) - rb >= 1.2
+    # a ramped lug (stop and wedge lugs): the top falls across its width to 0.4-0.85 of the height
+    low = h * float(rng.uniform(0.4, 0.85)) if rng.random() < 0.35 else h
+    solid = _lug_web(b_foot, [(b_top, low), (-b_top, h)], t, site.embed)
+    rb = min(b_top, low / 2) * float(rng.uniform(0.3, 0.55))
+    bored = rng.random() < 0.6 and rb >= 1.0 and min(b_top, low / 2) - rb >= 1.2
     zc = 0.0
     if bored:
-        zc = float(rng.uniform(rb + 1.2, h - rb - 1.2)) if h - 2 * rb > 2.4 else h / 2
+        zc = float(rng.uniform(rb + 1.2, low - rb - 1.2)) if low - 2 * rb > 2.4 else low / 2
         solid = solid - _cross_bore(rb, zc, t)
     used = 0.0
     if rng.random() < 0.4:  # break the top's edges, never so much that the top turns round
-        solid, used = try_chamfer(solid, top_edges(solid, 0.9, h - 1e-3), min(1.5, 0.15 * t, 0.15 * b_top))
-    params = {"foot_half_width": b_foot, "top_half_width": b_top, "height": h, "thickness": t, "draft_deg": draft,
-              "bore_r": rb if bored else 0.0, "bore_height": zc, "top_chamfer": used, "base_fillet": bf}
+        solid, used = try_chamfer(solid, top_edges(solid, 0.9 if low == h else 0.5, low - 1e-3),
+                                  min(1.5, 0.15 * t, 0.15 * b_top))
+    params = {"foot_half_width": b_foot, "top_half_width": b_top, "height": h, "low_height": low, "thickness": t,
+              "draft_deg": draft, "bore_r": rb if bored else 0.0, "bore_height": zc, "top_chamfer": used,
+              "base_fillet": bf}
     return FeatureSpec(FeatureKind.OTHER_LUG, solid, 0.0, radius, bf, None, params)
 
 
