@@ -301,3 +301,50 @@ def test_a_sliver_does_not_excuse_a_face_that_matters(tmp_path: Path) -> None:
     shutil.copy(Path(__file__).parent / "data" / "sliver_fillet_rib.brep", brep)
     with pytest.raises(InputError, match="Face58"):
         mesh_brep(brep, SLIVER_RIB, 0.2, MeshStrategy.PER_FACE, "rib")
+
+
+GAPPY_PAD = [46, 53, 56]  # FaceN of the faces in the file
+
+
+def test_a_face_with_gaps_between_its_edges_is_healed_not_lost(tmp_path: Path) -> None:
+    """tests/data/gappy_fillet_pad.brep: a generated round pad (training set part 12, seed 2026, the ninth
+    model's generator) whose B-spline base fillet (Face46) has gaps between its edges in the written STEP.
+    No gmsh strategy meshes it ("not forming a closed loop") and BRepMesh gives it no triangle, which lost
+    the feature. The BRepMesh fallback now heals such a face (ShapeFix_Face within a tenth of the edge
+    length) and meshes it alone; the file is not changed."""
+    import hashlib
+    import shutil
+
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepMesh import BRepMesh_IncrementalMesh
+    from OCP.BRepTools import BRepTools
+    from OCP.ShapeAnalysis import ShapeAnalysis_Wire
+    from OCP.TopLoc import TopLoc_Location
+
+    from ffc_cad.cad.tessellate import _read_faces_brep, face_area
+
+    brep = tmp_path / "pad.brep"
+    shutil.copy(Path(__file__).parent / "data" / "gappy_fillet_pad.brep", brep)
+    before = hashlib.sha256(brep.read_bytes()).hexdigest()
+    faces = _read_faces_brep(brep)
+    fillet = faces[GAPPY_PAD.index(46)]
+    # the fixture still has the fault: gaps in the fillet's wire, and no triangle from BRepMesh
+    assert ShapeAnalysis_Wire(BRepTools.OuterWire_s(fillet), fillet, 1e-4).CheckGaps3d()
+    BRepMesh_IncrementalMesh(fillet, 0.05, False, 0.35, False)
+    assert BRep_Tool.Triangulation_s(fillet, TopLoc_Location()) is None
+    for strategy in (MeshStrategy.FRONTAL_DELAUNAY, MeshStrategy.PER_FACE):
+        with pytest.raises(InputError, match="Face46"):
+            mesh_brep(brep, GAPPY_PAD, 0.5, strategy, "pad")
+    mesh = mesh_brep(brep, GAPPY_PAD, 0.5, MeshStrategy.BREPMESH, "pad")
+    owners, counts = np.unique(mesh.vertex_face, return_counts=True)
+    assert owners.tolist() == GAPPY_PAD and counts.min() > 500
+    p = mesh.vertices[mesh.triangles]
+    area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum()
+    areas = {n: face_area(f) for n, f in zip(GAPPY_PAD, _read_faces_brep(brep))}
+    assert area == pytest.approx(sum(areas.values()), rel=0.02)
+    # the healed fillet's own triangles cover its area (not a patch of it)
+    fil = np.all(mesh.vertex_face[mesh.triangles] == 46, axis=1)
+    assert 0.5 * np.linalg.norm(np.cross(p[fil, 1] - p[fil, 0], p[fil, 2] - p[fil, 0]), axis=1).sum() == \
+        pytest.approx(areas[46], rel=0.05)
+    assert 0.4 < mesh.edge_stats()["mean"] < 0.65
+    assert hashlib.sha256(brep.read_bytes()).hexdigest() == before

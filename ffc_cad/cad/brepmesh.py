@@ -4,6 +4,12 @@ BRepMesh has no maximum edge length (planes come out as long slivers), so its me
 wanted edge length. It is 3.5-6x slower than gmsh and less uniform (benchmarks/tessellation.py), and
 its normals are those of the triangles, not the exact surface normals; it is used only when every
 gmsh strategy failed or ran out of time.
+
+A face that BRepMesh gives no triangle is healed once (``ShapeFix_Face``: gaps between its edges closed
+within a tenth of the edge length, the usual fault of a face written by another CAD system, which no
+mesher accepts) and meshed alone; the input file is never changed, and the healed face's mesh is not
+conformal with its neighbours (the PFH's crack fallback handles that, as for the face-by-face gmsh
+mesher).
 """
 
 from __future__ import annotations
@@ -12,6 +18,7 @@ import numpy as np
 import pymeshlab
 from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepMesh import BRepMesh_IncrementalMesh
+from OCP.ShapeFix import ShapeFix_Face
 from OCP.TopAbs import TopAbs_REVERSED
 from OCP.TopLoc import TopLoc_Location
 from OCP.TopoDS import TopoDS_Compound, TopoDS_Face
@@ -40,6 +47,22 @@ def _triangulation(face: TopoDS_Face) -> tuple[np.ndarray, np.ndarray]:
     return nodes, tris
 
 
+def _healed_triangulation(face: TopoDS_Face, target_edge_mm: float) -> tuple[np.ndarray, np.ndarray]:
+    """(nodes, triangles) of ``face`` healed by ``ShapeFix_Face`` and meshed alone; empty if that fails.
+
+    The precision is 1 µm and the tolerance may grow to a tenth of the edge length: a gap wider than
+    that is a hole in the model, not a fault to paper over.
+    """
+    fix = ShapeFix_Face(face)
+    fix.SetPrecision(1e-3)
+    fix.SetMaxTolerance(0.1 * target_edge_mm)
+    fix.Perform()
+    healed = fix.Face()
+    healed.Orientation(face.Orientation())
+    BRepMesh_IncrementalMesh(healed, 0.1 * target_edge_mm, False, _ANGULAR_DEFLECTION, False)
+    return _triangulation(healed)
+
+
 def brepmesh_faces(faces: list[TopoDS_Face], numbers: list[int], target_edge_mm: float,
                    where: object = None) -> SurfaceMesh:
     """One outward mesh of the faces at about ``target_edge_mm``, see the module docstring.
@@ -54,8 +77,9 @@ def brepmesh_faces(faces: list[TopoDS_Face], numbers: list[int], target_edge_mm:
         the mesh; ``vertex_face`` is the ``FaceN`` of the BRepMesh vertex nearest each vertex.
 
     Raises:
-        InputError: BRepMesh gave no triangle for a face (a face smaller than two triangles of the
-            wanted mesh is left out instead, see :func:`ffc_cad.cad.slivers.negligible_face`).
+        InputError: BRepMesh gave no triangle for a face, before or after healing (a face smaller than
+            two triangles of the wanted mesh is left out instead, see
+            :func:`ffc_cad.cad.slivers.negligible_face`).
     """
     builder, comp = BRep_Builder(), TopoDS_Compound()
     builder.MakeCompound(comp)
@@ -69,7 +93,9 @@ def brepmesh_faces(faces: list[TopoDS_Face], numbers: list[int], target_edge_mm:
         if len(t) == 0:
             if negligible_face(face, target_edge_mm):
                 continue  # a sliver smaller than two target triangles: nothing to describe
-            raise InputError(f"BRepMesh could not mesh Face{n}", where)
+            nodes, t = _healed_triangulation(face, target_edge_mm)
+        if len(t) == 0:
+            raise InputError(f"BRepMesh could not mesh Face{n}, even healed", where)
         pts.append(nodes)
         tris.append(t + offset)
         owner.append(np.full(len(nodes), n, np.int64))

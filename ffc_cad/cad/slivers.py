@@ -11,12 +11,17 @@ from OCP.BRepGProp import BRepGProp
 from OCP.GProp import GProp_GProps
 from OCP.TopoDS import TopoDS_Face
 
-__all__ = ["negligible_face"]
+__all__ = ["face_area", "negligible_face"]
+
+
+def face_area(face: TopoDS_Face) -> float:
+    """The face's area (mm2)."""
+    props = GProp_GProps()
+    BRepGProp.SurfaceProperties_s(face, props)
+    return float(props.Mass())
 
 
 def negligible_face(face: TopoDS_Face, target_edge_mm: float) -> bool:
     """Whether ``face`` is smaller than two triangles of a mesh with edges ``target_edge_mm`` long
     (its area below the edge length squared)."""
-    props = GProp_GProps()
-    BRepGProp.SurfaceProperties_s(face, props)
-    return abs(props.Mass()) < target_edge_mm * target_edge_mm
+    return abs(face_area(face)) < target_edge_mm * target_edge_mm

@@ -44,7 +44,7 @@ from scipy.optimize import linear_sum_assignment
 from ffc_cad.cad._quiet import quiet_stdout
 from ffc_cad.cad.occt import as_face
 from ffc_cad.cad.reader import CadPart
-from ffc_cad.cad.slivers import negligible_face
+from ffc_cad.cad.slivers import face_area, negligible_face
 from ffc_cad.errors import InputError
 from ffc_cad.mesh.surface import SurfaceMesh, vertex_normals
 
@@ -95,11 +95,6 @@ def _face_props(face: TopoDS_Face) -> tuple[float, np.ndarray]:
     BRepGProp.SurfaceProperties_s(face, props)
     c = props.CentreOfMass()
     return float(props.Mass()), np.array([c.X(), c.Y(), c.Z()])
-
-
-def face_area(face: TopoDS_Face) -> float:
-    """The face's area (mm2)."""
-    return _face_props(face)[0]
 
 
 def _match_surfaces(faces: list[TopoDS_Face], numbers: list[int], tags: list[int], scale: float,
