@@ -170,9 +170,9 @@ class Params:
     svm_c: float = 10.0
     learning_rate: float = 0.2
     # fitted by likelihood to this recipe's out-of-fold probabilities on the training set, folds grouped by
-    # feature kind (the same command): the forest's tree-averaged votes are under-confident (ECE 0.066
-    # untempered, 0.041 tempered with the other folds' T, 0.78 < 1 sharpens them); grouped by part 0.50
-    vote_temperature: float = 0.78
+    # feature kind (the same command): the forest's tree-averaged votes are under-confident (ECE 0.068
+    # untempered, 0.040 tempered with the other folds' T, 0.75 < 1 sharpens them); grouped by part 0.51
+    vote_temperature: float = 0.75
 
     def __post_init__(self) -> None:
         # enums given by value ("air") become members; anything else is refused with one line
