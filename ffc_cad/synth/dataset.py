@@ -25,7 +25,9 @@ from ffc_cad.synth.worker import Worker
 __all__ = ["Preset", "PRESET_TARGETS", "DatasetSummary", "PartRecord", "generate_dataset", "plan_parts",
            "make_part", "part_rng"]
 
-MAX_ATTEMPTS = 6  #: rebuilds of one part (new random draws) after a kernel failure
+MAX_ATTEMPTS = 12  #: rebuilds of one part (new random draws) after a kernel failure or a failed check; each
+#: attempt draws from its own stream (part_rng(seed, index, attempt)), so a larger limit changes no part that an
+#: earlier attempt built (a lever of `ffc synth --count 22 --seed 7` needs its eighth)
 
 
 class Preset(str, Enum):
