@@ -33,19 +33,10 @@ SEEDS = (0, 1)
 
 
 def _paper_like(seed: int) -> Path:
-    """The generated paper-like set of ``seed`` (generated once; same seed, same files)."""
-    from ffc_cad.synth import generate_dataset
+    """The generated paper-like set of ``seed`` (drawn once per generator; same seed, same files)."""
+    from ffc_cad.synth.dataset import cached_dataset
 
-    out = BUILD / f"paper-like-s{seed}"
-    manifest = out / "manifest.json"
-    if manifest.is_file():
-        m = json.loads(manifest.read_text())
-        if m.get("preset") == "paper-like" and m.get("seed") == seed:
-            return out
-    t0 = time.perf_counter()
-    generate_dataset(out, None, seed, preset="paper-like", overwrite=True)
-    print(f"generated {out} in {time.perf_counter() - t0:.0f} s", flush=True)
-    return out
+    return cached_dataset(BUILD / f"paper-like-s{seed}", seed, "paper-like")
 
 
 def _rel(p: Path) -> str:

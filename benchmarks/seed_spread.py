@@ -37,36 +37,13 @@ SETS = (("holdout", ROOT / "benchmarks" / "holdout" / "parts"),
 
 
 def _training_set(seed: int) -> Path:
-    """The ``large`` preset drawn with ``seed``: ``make model``'s folder for the shipped seed, else
-    ``build/seed-spread/s<seed>``, generated unless its manifest and the generator's fingerprint say it is
-    there (a set drawn by an older generator is drawn again)."""
-    from ffc_cad.synth import generate_dataset
+    """The ``large`` preset drawn with ``seed``: ``make model``'s folder for the shipped seed (the bundled
+    model's own set), else ``build/seed-spread/s<seed>``, drawn once per generator."""
+    from ffc_cad.synth.dataset import cached_dataset
 
-    folder = ROOT / "build" / ("model-data" if seed == SHIPPED_SEED else f"seed-spread/s{seed}")
-    manifest = folder / "manifest.json"
-    stamp = folder / "generator.sha256"
-    if manifest.is_file():
-        m = json.loads(manifest.read_text())
-        same = seed == SHIPPED_SEED or (stamp.is_file() and stamp.read_text() == _generator_fingerprint())
-        if m.get("preset") == PRESET and m.get("seed") == seed and same:
-            return folder
-    folder.parent.mkdir(parents=True, exist_ok=True)
-    t0 = time.perf_counter()
-    generate_dataset(folder, None, seed, preset=PRESET, overwrite=True)
-    if seed != SHIPPED_SEED:
-        stamp.write_text(_generator_fingerprint())
-    print(f"generated {folder} in {time.perf_counter() - t0:.0f} s", flush=True)
-    return folder
-
-
-def _generator_fingerprint() -> str:
-    """SHA-256 of the generator's sources (``ffc_cad/synth/*.py``), in name order."""
-    import hashlib
-
-    h = hashlib.sha256()
-    for path in sorted((ROOT / "ffc_cad" / "synth").glob("*.py")):
-        h.update(path.name.encode() + b"\0" + path.read_bytes())
-    return h.hexdigest()
+    if seed == SHIPPED_SEED:
+        return ROOT / "build" / "model-data"
+    return cached_dataset(ROOT / "build" / f"seed-spread/s{seed}", seed, PRESET)
 
 
 def _score(labels: list[str], predicted: list[str]) -> dict:

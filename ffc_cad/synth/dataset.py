@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -23,7 +24,7 @@ from ffc_cad.synth.types import Family, Label
 from ffc_cad.synth.worker import Worker
 
 __all__ = ["Preset", "PRESET_TARGETS", "DatasetSummary", "PartRecord", "generate_dataset", "plan_parts",
-           "make_part", "part_rng"]
+           "make_part", "part_rng", "generator_fingerprint", "cached_dataset"]
 
 MAX_ATTEMPTS = 12  #: rebuilds of one part (new random draws) after a kernel failure or a failed check; each
 #: attempt draws from its own stream (part_rng(seed, index, attempt)), so a larger limit changes no part that an
@@ -278,3 +279,36 @@ def _finish(summary: DatasetSummary, out: Path, seed: int, fams: list[Family], p
         panels = [p for fam in fams for p in gallery_parts.get(fam, [])]
         summary.gallery = str(write_gallery(panels, out / "gallery.png", columns=4))
     return summary
+
+
+def generator_fingerprint() -> str:
+    """SHA-256 of the generator's sources (``ffc_cad/synth/*.py``, in name order): what a set drawn by
+    :func:`generate_dataset` depends on besides its seed and preset."""
+    h = hashlib.sha256()
+    for path in sorted(Path(__file__).resolve().parent.glob("*.py")):
+        h.update(path.name.encode() + b"\0" + path.read_bytes())
+    return h.hexdigest()
+
+
+def cached_dataset(folder: str | os.PathLike[str], seed: int, preset: str) -> Path:
+    """``folder`` holding the ``preset`` set of ``seed``, drawn once and reused (benchmarks' build folders).
+
+    It is drawn again unless its manifest names the same seed and preset and its ``generator.sha256``
+    stamp is today's :func:`generator_fingerprint` (a set drawn by an older generator is not today's).
+
+    Returns:
+        The folder.
+    """
+    out = Path(folder)
+    manifest, stamp = out / "manifest.json", out / "generator.sha256"
+    fingerprint = generator_fingerprint()
+    if manifest.is_file() and stamp.is_file():
+        m = json.loads(manifest.read_text())
+        if m.get("preset") == preset and m.get("seed") == seed and stamp.read_text() == fingerprint:
+            return out
+    out.parent.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    generate_dataset(out, None, seed, preset=preset, overwrite=True)
+    stamp.write_text(fingerprint)
+    print(f"generated {out} in {time.perf_counter() - t0:.0f} s", flush=True)
+    return out
