@@ -158,21 +158,21 @@ class Params:
     # the training data under a rule written before it ran (docs/evaluation/trial-casting-reach)
     casting_reach: float = 1.0
     # chosen by nested cross-validation on the training data only (benchmarks/select_classifier.py,
-    # docs/evaluation/classifier-selection), under the rule written before the eighth model's training
-    # set was built (docs/evaluation/eighth-model): grouped by part, random forest 0.933 on the outer
-    # folds against the previous recipe (gradient boosting, learning rate 0.2, 200 iterations) 0.921, more
-    # than the rule's 4 features; every outer fold's inner procedure, and the inner procedure on all the
-    # data, chose 300 trees trying 0.3 of the columns at a split, with the casting block
+    # docs/evaluation/classifier-selection), under the rule written before the tenth model's training set
+    # was built (docs/evaluation/tenth-model): grouped by part, gradient boosting 0.936 on the outer folds
+    # against the forest shipped until then (300 trees, 0.3 of the columns at a split) 0.907, more than
+    # the rule's 4 features; the inner procedure on all the data chose 200 iterations at learning rate
+    # 0.2 with the casting block (the eighth model's rule had chosen the forest over it the other way)
     casting_weight: float = 1.0
-    classifier: str = "random-forest"
-    n_estimators: int = 300
+    classifier: str = "gradient-boosting"
+    n_estimators: int = 200
     max_features: float = 0.3
     svm_c: float = 10.0
     learning_rate: float = 0.2
     # fitted by likelihood to this recipe's out-of-fold probabilities on the training set, folds grouped by
-    # feature kind (the same command): the forest's tree-averaged votes are under-confident (ECE 0.068
-    # untempered, 0.040 tempered with the other folds' T, 0.75 < 1 sharpens them); grouped by part 0.51
-    vote_temperature: float = 0.75
+    # feature kind (the same command): the boosting's probabilities are over-confident on unseen kinds
+    # (ECE 0.177 untempered, 0.027 tempered with the other folds' T; 4.56 > 1 softens them); by part 2.61
+    vote_temperature: float = 4.56
 
     def __post_init__(self) -> None:
         # enums given by value ("air") become members; anything else is refused with one line

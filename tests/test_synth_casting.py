@@ -184,6 +184,7 @@ def test_block_is_a_long_pad_with_drilled_holes_and_no_round_wall() -> None:
     specs = _specs(FeatureKind.OTHER_BLOCK, n=24)
     assert sum(s.params["clevis"] for s in specs) >= 1 and sum(not s.params["clevis"] for s in specs) >= 3
     assert sum(s.params["slope_deg"] > 3 for s in specs) >= 2 and sum(s.params["side_holes"] > 0 for s in specs) >= 2
+    assert sum(s.params["tongue"] != 0 for s in specs) >= 2
     for spec in specs:
         above = _above(spec.solid, 0.0)
         bb = above.bounding_box()
@@ -198,8 +199,19 @@ def test_block_is_a_long_pad_with_drilled_holes_and_no_round_wall() -> None:
         n_side = spec.params["side_holes"]
         assert len(holes) >= 2 or (spec.params["clevis"] and len(holes) >= 1) or (n_side and len(holes) >= n_side), \
             spec.params
-        # a pad, not a boss: no wall is a cylinder as wide as the block
-        assert all(r < 0.4 * ly for r, _ in cyl), spec.params
+        # a pad, not a boss: no wall is a cylinder as wide as the block, but a tongue block's round end
+        tongue = spec.params["tongue"]
+        assert all(r < 0.4 * ly for r, _ in cyl) or tongue, spec.params
+        # plan widths just inside each end, just above the foot: a half disc is narrow there, a square
+        # end (corners rounded by at most a quarter of the width) nearly full width
+        widths = []
+        for x_end, inward in ((bb.min.X, 1.0), (bb.max.X, -1.0)):
+            x = x_end + inward * 0.05 * ly
+            cut = spec.solid & (bd.Pos(x, 0, 0.3) * bd.Box(0.02, 1000, 0.2))
+            cb = cut.bounding_box()
+            widths.append(cb.max.Y - cb.min.Y)
+        round_end = [wd < 0.6 * ly for wd in widths]
+        assert round_end == [tongue == -1, tongue == 1], (widths, ly, spec.params)
         if spec.params["clevis"]:  # the U-slot: the top is two cheeks, so a section below the top is two pieces
             cut = spec.solid & (bd.Pos(0, 0, bb.max.Z - 0.3) * bd.Box(1000, 1000, 0.2))
             assert len(cut.solids()) == 2, spec.params
@@ -616,3 +628,36 @@ def test_hub_eye_is_a_ring_about_the_hub_bore_proud_of_the_arm(tmp_path: Path) -
     built = ds.make_part(rec["family"], 2, 0, rec["requested"], rec["attempt"])
     assert any(f.spec.kind is FeatureKind.BOSS_HUB and f.spec.params["wide"] for f in built.features)
     assert check_labels(out / rec["step"], out / rec["features"], feature_envelopes(built)) == []
+
+
+@pytest.mark.parametrize("family,kinds", [(Family.HOUSING, {FeatureKind.BOSS_WALL, FeatureKind.BOSS_POST}),
+                                          (Family.LEVER, {FeatureKind.BOSS_HUB})])
+def test_bosses_go_to_the_walls_and_hubs_of_a_base_that_has_them(family: Family, kinds: set,
+                                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    """With ``P_SITE`` at 1 every boss of a housing goes against its walls (or is a corner post) and
+    every boss of a lever is an eye on a hub, placed where the base's sites are; at 0 none goes there
+    first, so only the ordinary draw (which rarely lands on them) places bosses."""
+    from ffc_cad.synth import assemble
+    from ffc_cad.synth.bases import make_base
+    from ffc_cad.synth.types import Label
+
+    monkeypatch.setattr(assemble, "P_SITE", 1.0)
+    placed = 0
+    for seed in range(6):
+        rng = np.random.default_rng(seed)
+        layout = assemble._Layout(make_base(family, rng), rng)
+        for _ in range(2):
+            if layout.place(Label.BOSS):
+                placed += 1
+                f = layout.placed[-1]
+                assert f.spec.kind in kinds, (seed, f.spec.kind)
+                if family is Family.LEVER:  # on a hub: the ring's axis is the hub's
+                    hub_uv = {h.centre for h in layout.base.hubs}
+                    cap = f.capsules[f.surface]
+                    assert tuple(cap.p) in hub_uv
+    assert placed >= 6
+    monkeypatch.setattr(assemble, "P_SITE", 0.0)
+    rng = np.random.default_rng(0)
+    layout = assemble._Layout(make_base(family, rng), rng)
+    monkeypatch.setattr(assemble._Layout, "_site_boss", lambda self: pytest.fail("site draw at P_SITE 0"))
+    layout.place(Label.BOSS)

@@ -348,3 +348,47 @@ def test_a_face_with_gaps_between_its_edges_is_healed_not_lost(tmp_path: Path) -
         pytest.approx(areas[46], rel=0.05)
     assert 0.4 < mesh.edge_stats()["mean"] < 0.65
     assert hashlib.sha256(brep.read_bytes()).hexdigest() == before
+
+
+def test_triangles_crowded_at_an_apex_are_merged_before_the_remeshing(tmp_path: Path) -> None:
+    """tests/data/apex_bump.brep: the lofted top of a generated bump (training set part 12, seed 2026, the
+    tenth model's generator; 1,784 mm2) whose parametrisation collapses at its apex. Every gmsh strategy
+    ran out of its CPU-time share on it, and BRepMesh crowds most of its triangles there with edges of no
+    size, which pymeshlab's remeshing took minutes over, so the feature was lost. Vertices closer than a
+    tenth of the edge length are now merged first."""
+    import hashlib
+    import shutil
+
+    from OCP.BRepMesh import BRepMesh_IncrementalMesh
+
+    from ffc_cad.cad.brepmesh import MERGE_FRACTION, _merged, _triangulation
+    from ffc_cad.cad.tessellate import _read_faces_brep, face_area
+    from ffc_cad.mesh.sizing import expected_vertices
+
+    brep = tmp_path / "bump.brep"
+    shutil.copy(Path(__file__).parent / "data" / "apex_bump.brep", brep)
+    before = hashlib.sha256(brep.read_bytes()).hexdigest()
+    face = _read_faces_brep(brep)[0]
+    area = face_area(face)
+    target = 0.5
+    BRepMesh_IncrementalMesh(face, 0.1 * target, False, 0.35, False)
+    v, t = _triangulation(face)
+    edges = np.linalg.norm(v[t] - v[np.roll(t, 1, axis=1)], axis=2)
+    tol = MERGE_FRACTION * target
+    # the fixture still crowds: most BRepMesh edges are shorter than the merge distance
+    assert (edges < tol).mean() > 0.5 and len(t) > 3 * 2 * expected_vertices(area, target)
+    ms = _merged(v, t, tol)  # kept: the mesh below belongs to it
+    m = ms.current_mesh()
+    vm, tm = m.vertex_matrix(), m.face_matrix()
+    merged_edges = np.linalg.norm(vm[tm] - vm[np.roll(tm, 1, axis=1)], axis=2)
+    assert merged_edges.min() >= tol * (1 - 1e-6) and len(tm) < len(t) / 3
+    p = vm[tm]
+    assert 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum() == \
+        pytest.approx(area, rel=0.02)
+    mesh = mesh_brep(brep, [1], target, MeshStrategy.BREPMESH, "bump")
+    p = mesh.vertices[mesh.triangles]
+    assert 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1).sum() == \
+        pytest.approx(area, rel=0.02)
+    assert 0.5 < len(mesh.vertices) / expected_vertices(area, target) < 2.0
+    assert 0.4 < mesh.edge_stats()["mean"] < 0.65
+    assert hashlib.sha256(brep.read_bytes()).hexdigest() == before

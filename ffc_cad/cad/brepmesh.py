@@ -10,6 +10,10 @@ within a tenth of the edge length, the usual fault of a face written by another 
 mesher accepts) and meshed alone; the input file is never changed, and the healed face's mesh is not
 conformal with its neighbours (the PFH's crack fallback handles that, as for the face-by-face gmsh
 mesher).
+
+Before the remeshing, vertices closer than a tenth of the edge length are merged (``MERGE_FRACTION``):
+BRepMesh crowds triangles of no size where a face's parametrisation collapses, which the remeshing
+otherwise takes minutes over.
 """
 
 from __future__ import annotations
@@ -31,6 +35,11 @@ from ffc_cad.mesh.surface import SurfaceMesh, vertex_normals
 __all__ = ["brepmesh_faces"]
 
 _ANGULAR_DEFLECTION = 0.35  # radians; the remeshing sets the edge length, this only keeps curvature
+#: BRepMesh vertices closer than this share of the edge length are merged before the remeshing. Where a
+#: face's parametrisation collapses (a lofted bump's apex) BRepMesh crowds tens of thousands of triangles
+#: with edges of 1e-6 to 1e-2 mm, and pymeshlab's remeshing of those ran for minutes (a generated bump of
+#: 1,780 mm2: no result in 5 min of CPU time; merged, 4.5k vertices and 3 s, area within 0.7 %)
+MERGE_FRACTION = 0.1
 
 
 def _triangulation(face: TopoDS_Face) -> tuple[np.ndarray, np.ndarray]:
@@ -61,6 +70,24 @@ def _healed_triangulation(face: TopoDS_Face, target_edge_mm: float) -> tuple[np.
     healed.Orientation(face.Orientation())
     BRepMesh_IncrementalMesh(healed, 0.1 * target_edge_mm, False, _ANGULAR_DEFLECTION, False)
     return _triangulation(healed)
+
+
+def _merged(v: np.ndarray, t: np.ndarray, tol_mm: float) -> pymeshlab.MeshSet:
+    """The triangulation in a MeshSet with its vertices closer than ``tol_mm`` merged and the triangles
+    that leaves degenerate or doubled removed.
+
+    Args:
+        v: (n, 3) float vertices (faces meshed together repeat their shared edge nodes).
+        t: (m, 3) int triangles.
+        tol_mm: merge distance.
+    """
+    ms = pymeshlab.MeshSet()
+    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=v, face_matrix=t.astype(np.int32)))
+    ms.meshing_remove_duplicate_vertices()  # faces meshed together share their edge nodes
+    ms.meshing_merge_close_vertices(threshold=pymeshlab.PureValue(tol_mm))
+    ms.meshing_remove_null_faces()
+    ms.meshing_remove_duplicate_faces()
+    return ms
 
 
 def brepmesh_faces(faces: list[TopoDS_Face], numbers: list[int], target_edge_mm: float,
@@ -103,9 +130,7 @@ def brepmesh_faces(faces: list[TopoDS_Face], numbers: list[int], target_edge_mm:
     if not tris:
         raise InputError(f"BRepMesh could not mesh Face{numbers[0]}", where)
     v, t, own = np.concatenate(pts), np.concatenate(tris), np.concatenate(owner)
-    ms = pymeshlab.MeshSet()
-    ms.add_mesh(pymeshlab.Mesh(vertex_matrix=v, face_matrix=t.astype(np.int32)))
-    ms.meshing_remove_duplicate_vertices()  # faces meshed together share their edge nodes
+    ms = _merged(v, t, MERGE_FRACTION * target_edge_mm)
     ms.meshing_isotropic_explicit_remeshing(targetlen=pymeshlab.PureValue(target_edge_mm), iterations=5)
     m = ms.current_mesh()
     vertices = np.ascontiguousarray(m.vertex_matrix(), dtype=np.float64)

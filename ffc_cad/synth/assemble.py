@@ -33,6 +33,11 @@ RIB_LINK = 0.35  #: chance that a rib and two bosses of a part come as two bosse
 P_SCALED = 0.5
 SCALE_RANGE = (1.25, 3.5)
 MARGIN = 2.5  #: minimum clearance to the edge of a surface, mm
+#: share of the bosses of a part whose base has wall feet or free hubs that go to those sites first
+#: (moulded boxes and housings carry screw posts and bosses on their walls, rods and levers end in eyes;
+#: drawn among all kinds on a surface drawn by area, they were 18 of the ninth training set's 240 bosses)
+P_SITE = 0.6
+SITE_ATTEMPTS = 4  #: tries at a wall foot or hub before the ordinary draw
 
 #: relative frequency of each kind within its label (lugs, gussets, bosses against walls and eye rings on
 #: hubs only where the base has such a place; half the bosses drawn for a corner of two walls are posts)
@@ -166,6 +171,9 @@ class _Layout:
 
     def place(self, label: Label, attempts: int = 30) -> bool:
         rng = self.rng
+        if label is Label.BOSS and (self.base.walls or self.base.hubs) and rng.random() < P_SITE \
+                and self._site_boss():
+            return True
         surfaces = self.base.surfaces
         areas = np.array([s.area for s in surfaces])
         for _ in range(attempts):
@@ -238,6 +246,24 @@ class _Layout:
                 continue
             self._add(spec, surface.name, frame, {surface.name: cap})
             return True
+        return False
+
+    def _site_boss(self) -> bool:
+        """Try ``SITE_ATTEMPTS`` times a boss against a wall foot (``place_wall_boss``: against a wall, in
+        a corner or a corner post) or an eye on a free hub (``place_hub_eye``), on a surface drawn
+        uniformly among those that carry such a site."""
+        rng = self.rng
+        walls = {w.surface for w in self.base.walls}
+        hubs = {h.surface for h in self.base.hubs}
+        sites = [s for s in self.base.surfaces if s.name in walls | hubs]
+        if not sites:
+            return False
+        for _ in range(SITE_ATTEMPTS):
+            surface = sites[int(rng.integers(len(sites)))]
+            at_wall = surface.name in walls and (surface.name not in hubs or rng.random() < 0.5)
+            place = place_wall_boss if at_wall else place_hub_eye
+            if place(self, surface, _embed(surface)):
+                return True
         return False
 
     def place_pair(self, attempts: int = 8) -> bool:

@@ -372,13 +372,27 @@ def _side_holes(rng: np.random.Generator, solid: bd.Part, xs: list[float], z: fl
     return solid
 
 
+def _block_outline(length: float, w: float, corner: float, tongue: int) -> bd.Sketch:
+    """A block's plan: a rounded rectangle ``length`` by ``w`` (corner radius ``corner``), or with
+    ``tongue`` = +1 / -1 one end at +x / -x fully rounded (a semicircle of radius ``w / 2``)."""
+    if tongue == 0:
+        return bd.Sketch() + bd.RectangleRounded(length, w, corner)
+    straight = length - w / 2
+    sketch = bd.Sketch() + [bd.Pos(-tongue * w / 4, 0) * bd.Rectangle(straight, w),
+                            bd.Pos(tongue * (length / 2 - w / 2), 0) * bd.Circle(w / 2)]
+    far = sorted(sketch.vertices(), key=lambda v: tongue * v.X)[:2]  # the square end's corners
+    return bd.fillet(far, corner)
+
+
 def _block(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     """A mounting block: a rounded rectangle 1.2-3 times as long as wide, standing 0.3-1.2 times its width,
     drafted 0-3 deg, carrying a row or grid of 2-6 drilled holes from its top; a third of them are clevis
-    blocks, a U-slot across the middle and a cross bore through both cheeks. A third of the others have a
-    sloped (wedge) top falling along the length to 0.3-0.8 of the height, drilled square to the slope, and
-    40 % carry holes drilled into a long side (cast brackets and covers carry such blocks: they are pads,
-    not bosses, however many holes they have and wherever they are drilled)."""
+    blocks, a U-slot across the middle and a cross bore through both cheeks. A third of the others are
+    tongue blocks, one end fully rounded (a half disc of the block's width; one row of holes), a third
+    have a sloped (wedge) top falling along the length to 0.3-0.8 of the height, drilled square to the
+    slope, and 40 % of the square-ended ones carry holes drilled into a long side (cast brackets and
+    covers carry such blocks: they are pads, not bosses, however many holes they have, wherever they are
+    drilled and whether an end is round: the round end goes half round, about no hole)."""
     bf = _base_fillet(rng, 0.4, 2.5)
     w = feature_size(rng, 8.0, min(45.0, 0.9 * site.space))
     length = w * float(rng.uniform(1.2, 3.0))
@@ -391,12 +405,13 @@ def _block(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
     draft = draft_ok(w, h, draft, 0.6 * w)
     grow = site.embed * math.tan(math.radians(draft))
     corner = w * float(rng.uniform(0.05, 0.25))
-    solid = prism(bd.Sketch() + bd.RectangleRounded(length + 2 * grow, w + 2 * grow, corner + grow),
-                  -site.embed, h + site.embed, draft)
+    clevis = h >= 8.0 and rng.random() < 0.35
+    tongue = 0 if clevis or rng.random() >= 1 / 3 else int(rng.choice([-1, 1]))
+    solid = prism(_block_outline(length + 2 * grow, w + 2 * grow, corner + grow, tongue), -site.embed,
+                  h + site.embed, draft)
     shrink = h * math.tan(math.radians(draft))
     top_l, top_w = length - 2 * shrink, w - 2 * shrink
     rt = float(np.clip(top_w * rng.uniform(0.08, 0.15), 1.0, 5.0))
-    clevis = h >= 8.0 and rng.random() < 0.35
     wedge = not clevis and h >= 6.0 and rng.random() < 1 / 3
     h_low, slope = h, 0.0
     slot = 0.0
@@ -413,22 +428,19 @@ def _block(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
         n = int(rng.integers(2, 4))
         pitch = (top_l - 2 * rt - 3.0) / max(n - 1, 1)
         xs = [pitch * (i - (n - 1) / 2) for i in range(n)] if pitch > 2 * rt + 1.0 else []
-        ys = [-(top_w / 4), top_w / 4] if top_w > 4 * rt + 5.0 and rng.random() < 0.4 else [0.0]
+        two_rows = not tongue and top_w > 4 * rt + 5.0 and rng.random() < 0.4
+        ys = [-(top_w / 4), top_w / 4] if two_rows else [0.0]
     if wedge:
         h_low = max(3.0, h * float(rng.uniform(0.3, 0.8)))
         slope = math.atan((h - h_low) / top_l)
         zc = (h + h_low) / 2  # the cut plane passes over the middle of the top at this height
         big = 4 * (length + w + h)
         solid = solid - bd.Pos(0, 0, zc) * bd.Rot(0, math.degrees(slope), 0) * bd.Box(big, big, big, align=_UP)
-    side = not clevis and rng.random() < 0.4
-    if side and rng.random() < 0.5:
-        xs = []  # drilled from the sides only
+    # side holes only where both long sides are flat along the whole row
+    side = not clevis and not tongue and rng.random() < 0.4
+    side_only = side and rng.random() < 0.5
     # measured square to the (sloped) top, a blind hole stops above the foot at the low end
     hole_depth = min(h * float(rng.uniform(0.4, 0.9)), h_low - 0.5) * math.cos(slope)
-    for x in xs:
-        for y in ys:
-            z_top = (h + h_low) / 2 - x * math.tan(slope)
-            solid = solid - bd.Pos(x, y, z_top) * bd.Rot(0, math.degrees(slope), 0) * hole_tool(rt, 0.0, hole_depth)
     n_side = 0
     if side:
         z = 0.5 * h_low
@@ -441,12 +453,18 @@ def _block(rng: np.random.Generator, site: SiteInfo) -> FeatureSpec | None:
             solid = _side_holes(rng, solid, sx, z, rs, half_w, top_w)
         else:
             n_side = 0
+    if side_only and n_side > 0:
+        xs = []  # drilled from the sides only (decided once the side holes fit, so a block keeps holes)
+    for x in xs:
+        for y in ys:
+            z_top = (h + h_low) / 2 - x * math.tan(slope)
+            solid = solid - bd.Pos(x, y, z_top) * bd.Rot(0, math.degrees(slope), 0) * hole_tool(rt, 0.0, hole_depth)
     used = 0.0
     if not clevis and not wedge:
         solid, used = _round_top(rng, solid, h, 1.0)
     params = {"length": length, "width": w, "height": h, "draft_deg": draft, "holes": len(xs) * len(ys),
               "hole_r": rt, "clevis": clevis, "slot": slot, "top_fillet": used, "base_fillet": bf,
-              "low_height": h_low, "slope_deg": math.degrees(slope), "side_holes": n_side}
+              "low_height": h_low, "slope_deg": math.degrees(slope), "side_holes": n_side, "tongue": tongue}
     return FeatureSpec(FeatureKind.OTHER_BLOCK, solid, half, radius, bf, None, params)
 
 

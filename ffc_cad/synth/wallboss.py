@@ -28,7 +28,7 @@ __all__ = ["place_wall_boss", "place_corner_post", "place_hub_eye", "place_rib_t
 
 GAP = 3.0  #: clearance to other features' footprints, mm (as in assemble)
 P_CORNER = 0.5  #: share of wall bosses that go into a corner of two walls (where the surface has corners)
-P_POST = 0.6  #: share of bosses in a corner of two walls that are square screw posts (else round)
+P_POST = 0.8  #: share of bosses in a corner of two walls that are square screw posts (else round)
 
 
 def _footprints(surface: str, centre: np.ndarray, radius: float, foot: "WallFoot", height: float,
