@@ -619,15 +619,23 @@ def test_hub_eye_is_a_ring_about_the_hub_bore_proud_of_the_arm(tmp_path: Path) -
         assert hb.min.Z < -hub.thickness and hb.max.Z > p["proud_top"]  # the bore runs through
         kinds.add(p["wide"])
     assert kinds == {True, False}
-    out = tmp_path / "set"
-    generate_dataset(out, 1, 2, families=["lever"], isolate=False)
     import json
 
-    rec = json.loads((out / "manifest.json").read_text())["records"][0]
-    assert "boss-hub" in rec["kinds"].values(), rec["kinds"]
-    built = ds.make_part(rec["family"], 2, 0, rec["requested"], rec["attempt"])
-    assert any(f.spec.kind is FeatureKind.BOSS_HUB and f.spec.params["wide"] for f in built.features)
-    assert check_labels(out / rec["step"], out / rec["features"], feature_envelopes(built)) == []
+    # a written lever with a wide eye ring (the first seed from 2 whose lever draws one) passes the
+    # independent label check
+    for seed in range(2, 22):
+        out = tmp_path / f"set-{seed}"
+        generate_dataset(out, 1, seed, families=["lever"], isolate=False)
+        rec = json.loads((out / "manifest.json").read_text())["records"][0]
+        if "boss-hub" not in rec["kinds"].values():
+            continue
+        built = ds.make_part(rec["family"], seed, 0, rec["requested"], rec["attempt"])
+        if not any(f.spec.kind is FeatureKind.BOSS_HUB and f.spec.params["wide"] for f in built.features):
+            continue
+        assert check_labels(out / rec["step"], out / rec["features"], feature_envelopes(built)) == []
+        break
+    else:
+        pytest.fail("no lever of seeds 2-21 drew a wide eye ring")
 
 
 @pytest.mark.parametrize("family,kinds", [(Family.HOUSING, {FeatureKind.BOSS_WALL, FeatureKind.BOSS_POST}),
