@@ -40,7 +40,8 @@ P_SITE = 0.6
 SITE_ATTEMPTS = 4  #: tries at a wall foot or hub before the ordinary draw
 
 #: relative frequency of each kind within its label (lugs, gussets, bosses against walls and eye rings on
-#: hubs only where the base has such a place; half the bosses drawn for a corner of two walls are posts)
+#: hubs only where the base has such a place; of the bosses drawn for a corner of two walls, a share
+#: ``wallboss.P_POST`` are posts)
 KIND_WEIGHTS: dict[Label, dict[FeatureKind, float]] = {
     Label.BOSS: {FeatureKind.BOSS_ROUND: 0.17, FeatureKind.BOSS_ELLIPTIC: 0.05, FeatureKind.BOSS_OBROUND: 0.06,
                  FeatureKind.BOSS_STUBBY: 0.13, FeatureKind.BOSS_LUG: 0.1, FeatureKind.BOSS_GUSSETED: 0.1,

@@ -78,7 +78,9 @@ class FeatureKind(str, Enum):
     OTHER_RING = "other-ring"  #: low annular flange
     OTHER_STEPPED = "other-stepped"  #: 2-3 low stacked steps
     OTHER_GLYPH = "other-glyph"  #: raised block letter or logo
-    OTHER_BLOCK = "other-block"  #: mounting block with drilled holes (square or tongue end, level or wedge top), or a clevis block (U-slot, cross bore)
+    #: mounting block with drilled holes (square or tongue end, level or wedge top), or a clevis block
+    #: (U-slot, cross bore)
+    OTHER_BLOCK = "other-block"
     OTHER_LUG = "other-lug"  #: flat-topped lug standing out of a face, with or without a cross bore
 
 
