@@ -171,8 +171,8 @@ class Params:
     learning_rate: float = 0.2
     # fitted by likelihood to this recipe's out-of-fold probabilities on the training set, folds grouped by
     # feature kind (the same command): the boosting's probabilities are over-confident on unseen kinds
-    # (ECE 0.177 untempered, 0.027 tempered with the other folds' T; 4.56 > 1 softens them); by part 2.61
-    vote_temperature: float = 4.56
+    # (ECE 0.162 untempered, 0.032 tempered with the other folds' T; 4.17 > 1 softens them); by part 2.55
+    vote_temperature: float = 4.17
 
     def __post_init__(self) -> None:
         # enums given by value ("air") become members; anything else is refused with one line

@@ -162,6 +162,27 @@ def test_preset_gives_the_requested_counts(tmp_path: Path, monkeypatch: pytest.M
     assert summary.features == {"boss": 4, "rib": 5, "other": 2}
 
 
+def test_cached_set_is_drawn_again_when_the_generator_changed(tmp_path: Path,
+                                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    """A benchmark's cached set is reused while its stamp is the generator's, drawn again (over its own
+    earlier output, stamp included) when it is not, and never mixed with the old files."""
+    small = {ds.Preset.PAPER_LIKE: ({Label.BOSS: 1, Label.RIB: 1, Label.OTHER: 1}, 2)}
+    monkeypatch.setattr(ds, "PRESET_TARGETS", small)
+    out = ds.cached_dataset(tmp_path / "set", 4, "paper-like")
+    stamp = out / "generator.sha256"
+    assert stamp.read_text() == ds.generator_fingerprint()
+    step = out / "part_0001.step"
+    first = step.read_bytes()
+    step.write_bytes(b"marker")  # reused as is: the marker stays
+    assert ds.cached_dataset(out, 4, "paper-like") == out and step.read_bytes() == b"marker"
+    stamp.write_text("an older generator")
+    ds.cached_dataset(out, 4, "paper-like")
+    assert step.read_bytes() == first  # drawn again, with the same seed, by today's generator
+    assert stamp.read_text() == ds.generator_fingerprint()
+    assert sorted(p.name for p in out.iterdir()) == sorted(
+        ["generator.sha256", "manifest.json"] + [f"part_000{i}.{x}" for i in (1, 2) for x in ("step", "features.json")])
+
+
 @pytest.mark.parametrize("count", [0, -3, 2.5, "3", True])
 def test_bad_count(tmp_path: Path, count: object) -> None:
     with pytest.raises(InputError, match="count"):

@@ -41,13 +41,14 @@ SITE_ATTEMPTS = 4  #: tries at a wall foot or hub before the ordinary draw
 
 #: relative frequency of each kind within its label (lugs, gussets, bosses against walls and eye rings on
 #: hubs only where the base has such a place; of the bosses drawn for a corner of two walls, a share
-#: ``wallboss.P_POST`` are posts)
+#: ``wallboss.P_POST`` are posts; eye lugs and knuckles at 0.3, as an eye differs from a lug only by its
+#: round end and 0.1 drew 5 of the tenth set's 240 bosses)
 KIND_WEIGHTS: dict[Label, dict[FeatureKind, float]] = {
     Label.BOSS: {FeatureKind.BOSS_ROUND: 0.17, FeatureKind.BOSS_ELLIPTIC: 0.05, FeatureKind.BOSS_OBROUND: 0.06,
                  FeatureKind.BOSS_STUBBY: 0.13, FeatureKind.BOSS_LUG: 0.1, FeatureKind.BOSS_GUSSETED: 0.1,
                  FeatureKind.BOSS_CORED: 0.09, FeatureKind.BOSS_PATTERN: 0.08, FeatureKind.BOSS_SLOT: 0.09,
                  FeatureKind.BOSS_BORE: 0.05, FeatureKind.BOSS_WALL: 1.5, FeatureKind.BOSS_POLYGON: 0.06,
-                 FeatureKind.BOSS_EYE: 0.1, FeatureKind.BOSS_HUB: 0.4},
+                 FeatureKind.BOSS_EYE: 0.3, FeatureKind.BOSS_HUB: 0.4},
     Label.RIB: {FeatureKind.RIB_STRAIGHT: 0.22, FeatureKind.RIB_ARC: 0.12, FeatureKind.RIB_SPLINE: 0.1,
                 FeatureKind.RIB_GUSSET: 0.25, FeatureKind.RIB_DRAFTED: 0.15, FeatureKind.RIB_CROSS: 0.08,
                 FeatureKind.RIB_TEE: 0.08, FeatureKind.RIB_NETWORK: 0.06, FeatureKind.RIB_RING: 0.08},

@@ -307,6 +307,8 @@ def cached_dataset(folder: str | os.PathLike[str], seed: int, preset: str) -> Pa
         if m.get("preset") == preset and m.get("seed") == seed and stamp.read_text() == fingerprint:
             return out
     out.parent.mkdir(parents=True, exist_ok=True)
+    # the stamp is this function's own file, not ffc synth's: left in place, the overwrite refuses the folder
+    stamp.unlink(missing_ok=True)
     t0 = time.perf_counter()
     generate_dataset(out, None, seed, preset=preset, overwrite=True)
     stamp.write_text(fingerprint)
