@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from extraction import IOU_MIN, REPO, _resolve_part, iou, write_report  # noqa: E402 - the extraction benchmark's matching
+from extraction import IOU_MIN, add_dev_arguments, dev_parts, iou, write_report  # noqa: E402 - the extraction benchmark's matching
 
 from ffc_cad import api  # noqa: E402
 from ffc_cad.featuremap import load_feature_map  # noqa: E402
@@ -80,15 +80,10 @@ def _markdown(res: dict[str, Any]) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark; prints the tables, optionally writes ``--out``.json/.md. Returns the exit code."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--dev", default=str(REPO / "benchmarks" / "realparts"),
-                    help="folder of hand-labelled maps of real parts (default benchmarks/realparts)")
-    ap.add_argument("--steps", default=str(REPO.parent / "shared" / "realparts"),
-                    help="folder of the real STEP files (default ../shared/realparts)")
+    add_dev_arguments(ap)
     ap.add_argument("--out", help="write OUT.json and OUT.md")
     args = ap.parse_args(argv)
-    maps = sorted(Path(args.dev).glob("*.features.json"))
-    steps = [(_resolve_part(fm, Path(args.steps)), fm) for fm in maps]
-    missing = [fm.name for step, fm in steps if not step.is_file()]
+    steps, missing = dev_parts(Path(args.dev), Path(args.steps))
     if missing:
         print(f"error: {args.steps}: part files not found for {', '.join(missing)}", file=sys.stderr)
         return 2

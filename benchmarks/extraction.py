@@ -99,6 +99,21 @@ def score_part(step: Path, truth: list[Feature], **kw: Any) -> dict[str, Any]:
             "seconds": round(dt, 3)}
 
 
+def add_dev_arguments(ap: argparse.ArgumentParser) -> None:
+    """``--dev`` (the hand-labelled maps) and ``--steps`` (where their STEP files are), as every real-set
+    benchmark takes them."""
+    ap.add_argument("--dev", default=str(REPO / "benchmarks" / "realparts"),
+                    help="folder of hand-labelled maps of real parts (default benchmarks/realparts)")
+    ap.add_argument("--steps", default=str(REPO.parent / "shared" / "realparts"),
+                    help="folder of the real STEP files (default ../shared/realparts)")
+
+
+def dev_parts(dev: Path, steps: Path) -> tuple[list[tuple[Path, Path]], list[str]]:
+    """(STEP, map) of every map in ``dev``, and the names of the maps whose STEP file is not found."""
+    pairs = [(_resolve_part(fm, steps), fm) for fm in sorted(Path(dev).glob("*.features.json"))]
+    return pairs, [fm.name for step, fm in pairs if not step.is_file()]
+
+
 def _resolve_part(fmap_path: Path, steps: Path) -> Path:
     fmap = load_feature_map(fmap_path)
     p = fmap.part_path()
@@ -269,10 +284,7 @@ def write_report(out: Path, res: dict[str, Any], md: str) -> None:
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark; prints the tables, optionally writes ``--out``.json/.md. Returns the exit code."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--dev", default=str(REPO / "benchmarks" / "realparts"),
-                    help="folder of hand-labelled maps of real parts (default benchmarks/realparts)")
-    ap.add_argument("--steps", default=str(REPO.parent / "shared" / "realparts"),
-                    help="folder of the real STEP files (default ../shared/realparts)")
+    add_dev_arguments(ap)
     ap.add_argument("--parts", type=int, default=8, help="generated parts per seed")
     ap.add_argument("--seeds", type=int, nargs="+", default=[11, 22, 33, 44, 55])
     ap.add_argument("--data", default="/tmp/ffc-extraction-bench", help="where generated parts are cached")

@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from extraction import REPO, _resolve_part  # noqa: E402 - the real set's part lookup
+from extraction import REPO, add_dev_arguments, dev_parts  # noqa: E402 - the real set's part lookup
 
 from ffc_cad import api  # noqa: E402
 from ffc_cad.api import default_model_path, load_model  # noqa: E402
@@ -123,10 +123,7 @@ def _markdown(res: dict[str, Any]) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Run the diagnostic; prints the tables, optionally writes ``--out``. Returns the exit code."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--dev", default=str(REPO / "benchmarks" / "realparts"),
-                    help="folder of hand-labelled maps of real parts (default benchmarks/realparts)")
-    ap.add_argument("--steps", default=str(REPO.parent / "shared" / "realparts"),
-                    help="folder of the real STEP files (default ../shared/realparts)")
+    add_dev_arguments(ap)
     ap.add_argument("--train", default=str(REPO / "build" / "model-data"),
                     help="the bundled model's training set (make model's folder, with manifest.json)")
     ap.add_argument("--out", help="write OUT/real-neighbours.json and OUT/real-neighbours.md")
@@ -141,9 +138,7 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as e:
         print(f"error: {manifest}: {e}", file=sys.stderr)
         return 2
-    maps = sorted(Path(args.dev).glob("*.features.json"))
-    steps = [(_resolve_part(fm, Path(args.steps)), fm) for fm in maps]
-    missing = [fm.name for step, fm in steps if not step.is_file()]
+    steps, missing = dev_parts(Path(args.dev), Path(args.steps))
     if missing:
         print(f"error: {args.steps}: part files not found for {', '.join(missing)}", file=sys.stderr)
         return 2
