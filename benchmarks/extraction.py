@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import sys
 import time
@@ -97,6 +98,12 @@ def score_part(step: Path, truth: list[Feature], **kw: Any) -> dict[str, Any]:
             "misses": [{"id": t.id, "label": t.label, "faces": list(t.faces), "best_iou": round(b, 3)}
                        for t, h, b in zip(truth, t_hit, best) if not h],
             "seconds": round(dt, 3)}
+
+
+def repo_relative(p: Path) -> str:
+    """``p`` relative to the repository when it is inside it (symlinks not followed), else as given."""
+    a = Path(os.path.abspath(p))
+    return str(a.relative_to(REPO)) if a.is_relative_to(REPO) else str(p)
 
 
 def add_dev_arguments(ap: argparse.ArgumentParser) -> None:

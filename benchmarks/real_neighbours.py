@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from extraction import REPO, add_dev_arguments, dev_parts  # noqa: E402 - the real set's part lookup
+from extraction import REPO, add_dev_arguments, dev_parts, repo_relative  # noqa: E402 - the real set's part lookup
 
 from ffc_cad import api  # noqa: E402
 from ffc_cad.api import default_model_path, load_model  # noqa: E402
@@ -144,9 +144,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     t0 = time.perf_counter()
     rows = [r for step, fm in steps for r in _rows(step, fm, kinds)]
-    res = {"command": COMMAND, "model": str(Path(default_model_path()).relative_to(REPO)),
+    res = {"command": COMMAND, "model": repo_relative(default_model_path()),
            "learner": clf.params_.classifier, "k": clf.params_.k_neighbors,
-           "train_manifest": str(Path(manifest).resolve().relative_to(REPO)) if Path(manifest).resolve().is_relative_to(REPO) else str(manifest),
+           "train_manifest": repo_relative(manifest),
            "machine": f"{platform.machine()}, {platform.python_version()}",
            "seconds": time.perf_counter() - t0, "summary": _summary(rows), "features": rows}
     md = _markdown(res)

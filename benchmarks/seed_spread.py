@@ -5,8 +5,10 @@ hold-out figure in the README is that one model's. The learners are deterministi
 a figure moves between releases because the training set changed (another generator, another draw),
 not because of a random state. This command measures that spread for the shipped recipe: it trains
 ``FeatureClassifier(Params())`` (what ``ffc train`` does) on the ``large`` preset drawn with a few seeds,
-the shipped one first, and scores each on the hold-out sets the README reports. Seed 2026 reproduces
-the bundled model's own figures. Nothing is chosen by these numbers, and the shipped model stays the
+the shipped one first, and scores each on the hold-out sets the README reports. Seed 2026 is the
+bundled model's training set; its row reproduces the bundled model's figures only when the evaluation
+cache holds the descriptions ``ffc train`` had (a feature meshed by another strategy in another run
+makes the two differ: README, *Known limits*). Nothing is chosen by these numbers, and the shipped model stays the
 seed-2026 one whatever they give: they say how much one model's figure can be trusted to a digit.
 
 Writes ``OUT/seed-spread.json`` and ``OUT/seed-spread.md``. Descriptions go through the evaluation cache

@@ -162,7 +162,8 @@ class Params:
     # was built (docs/evaluation/tenth-model): grouped by part, gradient boosting 0.936 on the outer folds
     # against the forest shipped until then (300 trees, 0.3 of the columns at a split) 0.907, more than
     # the rule's 4 features; the inner procedure on all the data chose 200 iterations at learning rate
-    # 0.2 with the casting block (the eighth model's rule had chosen the forest over it the other way)
+    # 0.2 with the casting block (the eighth model's rule had chosen the forest over it the other way); on
+    # the eleventh model's set the same rule kept it (boosting's family 0.935 against it fixed 0.931)
     casting_weight: float = 1.0
     classifier: str = "gradient-boosting"
     n_estimators: int = 200
